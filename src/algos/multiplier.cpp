@@ -1,0 +1,96 @@
+#include "algos/multiplier.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <istream>
+#include <ostream>
+#include <vector>
+
+#include "io/binary_io.hpp"
+
+namespace ss {
+
+void add_multiplier_keys(Schema& s, const std::string& p, double initial, double lr) {
+  s.real("algo.budget", -1.0, -1.0, 1e9, "limit on episodic cost; -1 uses the environment's env.budget");
+  s.string("algo.multiplier", "plain", {"plain", "pid"}, "update rule of the " + p + " multiplier");
+  s.real("algo." + p + "_init", initial, 0.0, 1e6, "initial value of " + p);
+  s.real("algo." + p + "_lr", lr, 0.0, 1e6, "plain form: step size per episode on (Jc - budget)");
+  s.real("algo." + p + "_max", 1e3, 0.0, 1e9, "upper bound of " + p);
+  s.real("algo.pid_kp", 0.0, 0.0, 1e6, "PID form: proportional gain");
+  s.real("algo.pid_ki", 0.01, 0.0, 1e6, "PID form: integral gain");
+  s.real("algo.pid_kd", 0.0, 0.0, 1e6, "PID form: derivative gain (on cost increase)");
+  s.integer("algo.cost_window", 10, 1, 100000, "episodes averaged for the recent episodic cost Jc");
+}
+
+MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p, double env_budget) {
+  MultiplierConfig m;
+  m.form = cfg.get_string("algo.multiplier") == "pid" ? MultiplierConfig::Form::pid : MultiplierConfig::Form::plain;
+  m.initial = cfg.get_real("algo." + p + "_init");
+  m.lr = cfg.get_real("algo." + p + "_lr");
+  m.max_value = cfg.get_real("algo." + p + "_max");
+  m.kp = cfg.get_real("algo.pid_kp");
+  m.ki = cfg.get_real("algo.pid_ki");
+  m.kd = cfg.get_real("algo.pid_kd");
+  const double budget = cfg.get_real("algo.budget");
+  m.budget = budget < 0 ? env_budget : budget;
+  m.window = static_cast<int>(cfg.get_int("algo.cost_window"));
+  return m;
+}
+
+CostMultiplier::CostMultiplier(const MultiplierConfig& cfg) : cfg_(cfg), value_(cfg.initial) {
+  integral_ = cfg.form == MultiplierConfig::Form::pid ? cfg.initial : 0.0;
+}
+
+double CostMultiplier::recent_cost() const {
+  if (recent_.empty()) return NAN;
+  double s = 0.0;
+  for (double c : recent_) s += c;
+  return s / static_cast<double>(recent_.size());
+}
+
+void CostMultiplier::on_episode_end(double episode_cost) {
+  recent_.push_back(episode_cost);
+  while (static_cast<int>(recent_.size()) > cfg_.window) recent_.pop_front();
+  const double jc = recent_cost();
+  const double error = jc - cfg_.budget;
+  if (cfg_.form == MultiplierConfig::Form::plain) {
+    value_ = value_ + cfg_.lr * error;
+  } else {
+    integral_ = std::max(0.0, integral_ + cfg_.ki * error);
+    const double derivative = std::max(0.0, jc - previous_cost_);
+    value_ = cfg_.kp * error + integral_ + cfg_.kd * derivative;
+  }
+  value_ = std::clamp(value_, 0.0, cfg_.max_value);
+  previous_cost_ = jc;
+}
+
+void CostMultiplier::save(std::ostream& out) const {
+  write_pod(out, value_);
+  write_pod(out, integral_);
+  write_pod(out, previous_cost_);
+  const int64_t n = static_cast<int64_t>(recent_.size());
+  write_pod(out, n);
+  for (double c : recent_) write_pod(out, c);
+}
+
+void CostMultiplier::load(std::istream& in) {
+  double value, integral, previous;
+  int64_t n;
+  read_pod(in, value);
+  read_pod(in, integral);
+  read_pod(in, previous);
+  read_pod(in, n);
+  if (n < 0 || n > 10000000) throw std::runtime_error("checkpoint: corrupt multiplier window");
+  std::deque<double> recent;
+  for (int64_t i = 0; i < n; ++i) {
+    double c;
+    read_pod(in, c);
+    recent.push_back(c);
+  }
+  value_ = value;
+  integral_ = integral;
+  previous_cost_ = previous;
+  recent_ = std::move(recent);
+}
+
+}  // namespace ss

@@ -1,0 +1,45 @@
+#pragma once
+// A Lagrange multiplier driven by recent episodic cost against a budget: SAC-Lagrangian's lambda and
+// SafeSAC's beta in budget mode. Plain form: lambda <- max(0, lambda + lr (Jc - d)); PID form
+// (Stooke et al. 2020): lambda = max(0, kp e + I + kd max(0, Jc - Jc_prev)), I <- max(0, I + ki e),
+// with e = Jc - d and Jc the mean cost of the last `window` training episodes.
+#include <deque>
+#include <iosfwd>
+#include <string>
+
+#include "io/config.hpp"
+
+namespace ss {
+
+struct MultiplierConfig {
+  enum class Form { plain, pid } form = Form::plain;
+  double initial = 0.0;
+  double lr = 0.01;  // plain form
+  double kp = 0.0, ki = 0.01, kd = 0.0;  // PID form
+  double max_value = 1e3;
+  double budget = 25.0;
+  int window = 10;
+};
+
+// Declares `<prefix>_init`, `<prefix>_lr`, ... under algo.* (prefix "lambda" or "beta").
+void add_multiplier_keys(Schema& s, const std::string& prefix, double initial, double lr);
+// budget < 0 in the config means: the environment's budget.
+MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& prefix, double env_budget);
+
+class CostMultiplier {
+ public:
+  explicit CostMultiplier(const MultiplierConfig& cfg);
+  double value() const { return value_; }
+  double recent_cost() const;  // mean episodic cost over the window (NaN before any episode)
+  void on_episode_end(double episode_cost);
+
+  void save(std::ostream& out) const;
+  void load(std::istream& in);
+
+ private:
+  MultiplierConfig cfg_;
+  double value_, integral_ = 0.0, previous_cost_ = 0.0;
+  std::deque<double> recent_;
+};
+
+}  // namespace ss

@@ -1,0 +1,79 @@
+#include "algos/registry.hpp"
+
+#include <functional>
+
+#include "algos/sac.hpp"
+#include "algos/safesac.hpp"
+#include "algos/saclag.hpp"
+#include "envs/registry.hpp"
+#include "rl/trainer.hpp"
+
+namespace ss {
+namespace {
+
+// The agent's own randomness is a stream of the run seed, separate from the environments'.
+constexpr uint64_t kAgentStream = 100;
+
+struct AlgoEntry {
+  std::string name;
+  std::function<void(Schema&)> add_keys;
+  std::function<std::unique_ptr<Agent>(const Config&, const EnvSpec&, uint64_t)> make;
+};
+
+const std::vector<AlgoEntry>& entries() {
+  static const std::vector<AlgoEntry> table = {
+      {"sac", add_sac_keys,
+       [](const Config& c, const EnvSpec& s, uint64_t seed) {
+         return std::make_unique<Sac>(sac_config_from(c), s, seed);
+       }},
+      {"safesac", add_safesac_keys,
+       [](const Config& c, const EnvSpec& s, uint64_t seed) {
+         return std::make_unique<SafeSac>(safesac_config_from(c, s), s, seed);
+       }},
+      {"saclag", add_saclag_keys,
+       [](const Config& c, const EnvSpec& s, uint64_t seed) {
+         return std::make_unique<SacLag>(saclag_config_from(c, s), s, seed);
+       }},
+  };
+  return table;
+}
+
+const AlgoEntry& find_entry(const std::string& name) {
+  for (const auto& e : entries())
+    if (e.name == name) return e;
+  std::string names;
+  for (const auto& e : entries()) names += (names.empty() ? "" : ", ") + e.name;
+  throw ConfigError("algo: unknown algorithm '" + name + "' (allowed: " + names + ")");
+}
+
+}  // namespace
+
+const std::vector<std::string>& algo_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& e : entries()) v.push_back(e.name);
+    return v;
+  }();
+  return names;
+}
+
+Schema algo_schema(const std::string& name) {
+  Schema s;
+  find_entry(name).add_keys(s);
+  return s;
+}
+
+Schema run_schema(const std::string& algo, const std::string& env) {
+  Schema s;
+  add_trainer_keys(s);
+  s.merge(algo_schema(algo));
+  s.merge(env_schema(env));
+  return s;
+}
+
+std::unique_ptr<Agent> make_agent(const Config& cfg, const EnvSpec& spec) {
+  const uint64_t seed = derive_seed(static_cast<uint64_t>(cfg.get_int("seed")), kAgentStream);
+  return find_entry(cfg.get_string("algo")).make(cfg, spec, seed);
+}
+
+}  // namespace ss

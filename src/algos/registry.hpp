@@ -1,0 +1,23 @@
+#pragma once
+// The catalogue of algorithms, and the full configuration schema of a run.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "envs/env.hpp"
+#include "io/config.hpp"
+#include "rl/agent.hpp"
+
+namespace ss {
+
+const std::vector<std::string>& algo_names();
+
+// algo.* keys of algorithm `name` (throws ConfigError if unknown).
+Schema algo_schema(const std::string& name);
+
+// seed, train.*, the algorithm's algo.* and the environment's env.* keys.
+Schema run_schema(const std::string& algo, const std::string& env);
+
+std::unique_ptr<Agent> make_agent(const Config& cfg, const EnvSpec& spec);
+
+}  // namespace ss

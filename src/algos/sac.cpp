@@ -1,0 +1,190 @@
+#include "algos/sac.hpp"
+
+#include <istream>
+#include <ostream>
+#include <stdexcept>
+
+#include "io/binary_io.hpp"
+
+namespace ss {
+
+void add_sac_keys(Schema& s) {
+  s.int_list("algo.actor_hidden", {128, 128}, 1, 4096, "actor hidden layer sizes");
+  s.int_list("algo.critic_hidden", {128, 128}, 1, 4096, "critic hidden layer sizes");
+  s.string("algo.activation", "relu", {"relu", "tanh", "elu"}, "hidden activation of actor and critics");
+  s.integer("algo.batch_size", 256, 1, 65536, "mini-batch size");
+  s.real("algo.gamma", 0.99, 0.0, 1.0, "reward discount");
+  s.real("algo.tau", 0.005, 0.0, 1.0, "Polyak rate of the target critics");
+  s.real("algo.actor_lr", 3e-4, 0.0, 1.0, "actor Adam learning rate");
+  s.real("algo.critic_lr", 3e-4, 0.0, 1.0, "critic Adam learning rate");
+  s.real("algo.alpha_lr", 3e-4, 0.0, 1.0, "temperature Adam learning rate");
+  s.real("algo.adam_eps", 1e-5, 0.0, 1.0, "Adam epsilon");
+  s.real("algo.grad_clip", 0.5, 0.0, 1e9, "global gradient-norm clip per network (0: off)");
+  s.real("algo.init_alpha", 1.0, 1e-8, 1e6, "initial entropy temperature");
+  s.boolean("algo.learn_alpha", true, "learn the temperature toward the target entropy");
+  s.real("algo.target_entropy_scale", 1.0, -100.0, 100.0, "target entropy = -scale * |A|");
+  s.real("algo.log_std_min", -5.0, -30.0, 0.0, "lower bound of the policy log-std");
+  s.real("algo.log_std_max", 2.0, -5.0, 10.0, "upper bound of the policy log-std");
+}
+
+namespace {
+std::vector<int> to_ints(const std::vector<int64_t>& v) { return {v.begin(), v.end()}; }
+}  // namespace
+
+SacConfig sac_config_from(const Config& cfg) {
+  SacConfig c;
+  const nn::Activation act = nn::parse_activation(cfg.get_string("algo.activation"));
+  nn::AdamConfig adam;
+  adam.eps = static_cast<float>(cfg.get_real("algo.adam_eps"));
+  adam.grad_clip_norm = static_cast<float>(cfg.get_real("algo.grad_clip"));
+  c.actor.hidden = to_ints(cfg.get_int_list("algo.actor_hidden"));
+  c.actor.activation = act;
+  c.actor.adam = adam;
+  c.actor.adam.lr = static_cast<float>(cfg.get_real("algo.actor_lr"));
+  c.actor.head.log_std_min = static_cast<float>(cfg.get_real("algo.log_std_min"));
+  c.actor.head.log_std_max = static_cast<float>(cfg.get_real("algo.log_std_max"));
+  if (c.actor.head.log_std_max <= c.actor.head.log_std_min)
+    throw ConfigError("algo.log_std_max: must be greater than algo.log_std_min");
+  c.critic.hidden = to_ints(cfg.get_int_list("algo.critic_hidden"));
+  c.critic.activation = act;
+  c.critic.adam = adam;
+  c.critic.adam.lr = static_cast<float>(cfg.get_real("algo.critic_lr"));
+  c.batch_size = static_cast<int>(cfg.get_int("algo.batch_size"));
+  c.gamma = cfg.get_real("algo.gamma");
+  c.tau = cfg.get_real("algo.tau");
+  c.init_alpha = cfg.get_real("algo.init_alpha");
+  c.learn_alpha = cfg.get_bool("algo.learn_alpha");
+  c.target_entropy_scale = cfg.get_real("algo.target_entropy_scale");
+  c.alpha_adam = adam;
+  c.alpha_adam.lr = static_cast<float>(cfg.get_real("algo.alpha_lr"));
+  return c;
+}
+
+Sac::Sac(const SacConfig& cfg, const EnvSpec& spec, uint64_t seed)
+    : cfg_(cfg), spec_(spec), rng_(seed),
+      actor_(spec.obs_dim, spec.act_dim, cfg.actor, cfg.batch_size, rng_),
+      critic_(spec.obs_dim, spec.act_dim, cfg.critic, cfg.batch_size, Pessimism::min, rng_),
+      temperature_(cfg.init_alpha, -cfg.target_entropy_scale * spec.act_dim, cfg.learn_alpha, cfg.alpha_adam),
+      batch_(spec.obs_dim, spec.act_dim, cfg.batch_size) {
+  const int b = cfg.batch_size, d = spec.obs_dim, a = spec.act_dim;
+  next_action_.resize(a, b);
+  next_log_prob_.resize(1, b);
+  xa_.resize(d + a, b);
+  xa_next_.resize(d + a, b);
+  xa_pi_.resize(d + a, b);
+  target_q_.resize(1, b);
+  y_.resize(1, b);
+  q_pi_.resize(1, b);
+  grad_action_.resize(a, b);
+  grad_log_prob_.resize(1, b);
+}
+
+void Sac::stack(const nn::Matrix& obs, const nn::Matrix& act, nn::Matrix& dst) {
+  dst.topRows(obs.rows()) = obs;
+  dst.bottomRows(act.rows()) = act;
+}
+
+void Sac::act(nn::ConstMatrixRef obs, nn::MatrixRef action, bool deterministic) {
+  actor_.act(obs, action, deterministic, rng_);
+}
+
+// ---------------------------------------------------------------------------------------------
+// One update, as in the SAC paper's pseudocode.
+void Sac::update(const ReplayBuffer& replay) {
+  sample_batch(replay);
+  sample_next_actions();
+  update_critics();
+  update_actor();
+  update_temperature();
+  update_targets();
+}
+
+void Sac::sample_batch(const ReplayBuffer& replay) {
+  replay.sample(rng_, batch_);
+  stack(batch_.obs, batch_.act, xa_);
+  ++updates_;
+}
+
+void Sac::sample_next_actions() {
+  actor_.sample(batch_.next_obs, rng_);
+  next_action_ = actor_.action();
+  next_log_prob_ = actor_.log_prob();
+  stack(batch_.next_obs, next_action_, xa_next_);
+}
+
+void Sac::update_critics() {
+  critic_.target_value(xa_next_, target_q_);
+  const float alpha = static_cast<float>(temperature_.alpha());
+  const float gamma = static_cast<float>(cfg_.gamma);
+  y_ = batch_.reward.array() +
+       gamma * (1.0f - batch_.terminated.array()) * (target_q_.array() - alpha * next_log_prob_.array());
+  if (!critic_.update(xa_, y_)) {
+    ++skipped_updates_;
+    return;
+  }
+  critic_loss_.add(critic_.last_loss());
+  q_mean_.add(critic_.last_mean());
+}
+
+void Sac::update_actor() {
+  actor_.sample(batch_.obs, rng_);
+  stack(batch_.obs, actor_.action(), xa_pi_);
+  critic_.value_and_action_grad(xa_pi_, q_pi_, grad_action_);
+  const float alpha = static_cast<float>(temperature_.alpha());
+  const float inv_b = 1.0f / static_cast<float>(cfg_.batch_size);
+  grad_action_ *= -inv_b;
+  grad_log_prob_.setConstant(alpha * inv_b);
+  add_actor_terms(grad_action_, grad_log_prob_);
+  if (!actor_.step(grad_action_, grad_log_prob_)) {
+    ++skipped_updates_;
+    return;
+  }
+  actor_loss_.add(static_cast<double>((alpha * actor_.log_prob().array() - q_pi_.array()).mean()));
+  entropy_.add(-static_cast<double>(actor_.log_prob().mean()));
+}
+
+void Sac::update_temperature() { temperature_.update(actor_.log_prob()); }
+
+void Sac::update_targets() { critic_.update_targets(static_cast<float>(cfg_.tau)); }
+
+void Sac::write_metrics(MetricsRow& row, const ReplayBuffer&) {
+  row.set("loss/critic", critic_loss_.mean());
+  row.set("loss/actor", actor_loss_.mean());
+  row.set("q_mean", q_mean_.mean());
+  row.set("entropy", entropy_.mean());
+  row.set("alpha", temperature_.alpha());
+  row.set("updates", static_cast<double>(updates_));
+  row.set("skipped_updates", static_cast<double>(skipped_updates_));
+  critic_loss_.reset();
+  actor_loss_.reset();
+  q_mean_.reset();
+  entropy_.reset();
+}
+
+void Sac::save(std::ostream& out) const {
+  actor_.save(out);
+  critic_.save(out);
+  write_pod(out, temperature_.log_alpha);
+  write_pod(out, temperature_.adam.t);
+  write_pod(out, temperature_.adam.m);
+  write_pod(out, temperature_.adam.v);
+  write_pod(out, rng_.state());
+  write_pod(out, updates_);
+  write_pod(out, skipped_updates_);
+}
+
+void Sac::load(std::istream& in) {
+  actor_.load(in);
+  critic_.load(in);
+  read_pod(in, temperature_.log_alpha);
+  read_pod(in, temperature_.adam.t);
+  read_pod(in, temperature_.adam.m);
+  read_pod(in, temperature_.adam.v);
+  Rng::State st;
+  read_pod(in, st);
+  rng_.set_state(st);
+  read_pod(in, updates_);
+  read_pod(in, skipped_updates_);
+}
+
+}  // namespace ss

@@ -1,0 +1,79 @@
+#pragma once
+// Soft Actor-Critic (Haarnoja et al. 2018) with twin critics, target networks and automatic temperature.
+// The steps of one update are protected members so that SafeSAC and SAC-Lagrangian can add their
+// safety machinery between them instead of copying them.
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+
+#include "algos/gaussian_actor.hpp"
+#include "algos/twin_critic.hpp"
+#include "envs/env.hpp"
+#include "io/config.hpp"
+#include "rl/agent.hpp"
+
+namespace ss {
+
+struct SacConfig {
+  ActorConfig actor;
+  CriticConfig critic;
+  int batch_size = 256;
+  double gamma = 0.99;
+  double tau = 0.005;
+  double init_alpha = 1.0;
+  bool learn_alpha = true;
+  double target_entropy_scale = 1.0;  // H_target = -scale * |A|
+  nn::AdamConfig alpha_adam;
+};
+
+void add_sac_keys(Schema& s);
+SacConfig sac_config_from(const Config& cfg);
+
+class Sac : public Agent {
+ public:
+  Sac(const SacConfig& cfg, const EnvSpec& spec, uint64_t seed);
+
+  void act(nn::ConstMatrixRef obs, nn::MatrixRef action, bool deterministic) override;
+  void update(const ReplayBuffer& replay) override;
+  void write_metrics(MetricsRow& row, const ReplayBuffer& replay) override;
+  void save(std::ostream& out) const override;
+  void load(std::istream& in) override;
+
+  const GaussianActor& actor() const { return actor_; }
+
+ protected:
+  // --- the steps of an update, in order ---
+  void sample_batch(const ReplayBuffer& replay);
+  // a' ~ pi(.|x') for the bootstrap targets; fills xa_next_.
+  void sample_next_actions();
+  // y = r + gamma (1 - terminated) (min_j Qtarg_j(x', a') - alpha log pi(a'|x')).
+  void update_critics();
+  // Actor loss E[alpha log pi(a|x) - min_j Q_j(x, a)] plus whatever add_actor_terms contributes.
+  void update_actor();
+  void update_temperature();
+  void update_targets();
+
+  // Hook for safety terms in the actor loss: given xa_pi_ = [x; a~pi], add to dL/da (A x B) and
+  // dL/dlog_pi (1 x B) of the per-batch-mean loss. SAC adds nothing.
+  virtual void add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob) {}
+
+  // dst = [obs; act]
+  static void stack(const nn::Matrix& obs, const nn::Matrix& act, nn::Matrix& dst);
+
+  SacConfig cfg_;
+  EnvSpec spec_;
+  Rng rng_;
+  GaussianActor actor_;
+  TwinCritic critic_;
+  Temperature temperature_;
+
+  Batch batch_;
+  nn::Matrix next_action_, next_log_prob_;  // a' and log pi(a'|x'), A x B and 1 x B
+  nn::Matrix xa_, xa_next_, xa_pi_;          // (D + A) x B
+  nn::Matrix target_q_, y_, q_pi_, grad_action_, grad_log_prob_;
+
+  int64_t updates_ = 0, skipped_updates_ = 0;
+  MeanAccumulator critic_loss_, actor_loss_, q_mean_, entropy_;
+};
+
+}  // namespace ss

@@ -1,0 +1,104 @@
+#include "algos/saclag.hpp"
+
+#include <istream>
+#include <ostream>
+
+#include "io/binary_io.hpp"
+
+namespace ss {
+
+void add_saclag_keys(Schema& s) {
+  add_sac_keys(s);
+  s.int_list("algo.cost_critic_hidden", {128, 128}, 1, 4096, "cost critic hidden layer sizes");
+  s.real("algo.cost_critic_lr", 3e-4, 0.0, 1.0, "cost critic Adam learning rate");
+  s.real("algo.cost_gamma", 0.99, 0.0, 1.0, "discount of the cost critics");
+  add_multiplier_keys(s, "lambda", 0.0, 0.01);
+}
+
+SacLagConfig saclag_config_from(const Config& cfg, const EnvSpec& spec) {
+  SacLagConfig c;
+  c.sac = sac_config_from(cfg);
+  const auto hidden = cfg.get_int_list("algo.cost_critic_hidden");
+  c.cost_critic.hidden.assign(hidden.begin(), hidden.end());
+  c.cost_critic.activation = c.sac.critic.activation;
+  c.cost_critic.adam = c.sac.critic.adam;
+  c.cost_critic.adam.lr = static_cast<float>(cfg.get_real("algo.cost_critic_lr"));
+  c.cost_gamma = cfg.get_real("algo.cost_gamma");
+  c.lambda = multiplier_config_from(cfg, "lambda", spec.budget);
+  return c;
+}
+
+SacLag::SacLag(const SacLagConfig& cfg, const EnvSpec& spec, uint64_t seed)
+    : Sac(cfg.sac, spec, seed),
+      lcfg_(cfg),
+      cost_critic_(spec.obs_dim, spec.act_dim, cfg.cost_critic, cfg.sac.batch_size, Pessimism::max, rng_),
+      lambda_(cfg.lambda) {
+  const int b = cfg.sac.batch_size;
+  target_qc_.resize(1, b);
+  yc_.resize(1, b);
+  qc_pi_.resize(1, b);
+  grad_qc_action_.resize(spec.act_dim, b);
+}
+
+void SacLag::update(const ReplayBuffer& replay) {
+  sample_batch(replay);
+  sample_next_actions();
+  update_cost_critics();
+  update_critics();
+  update_actor();
+  update_temperature();
+  update_targets();
+  cost_critic_.update_targets(static_cast<float>(cfg_.tau));
+}
+
+void SacLag::update_cost_critics() {
+  cost_critic_.target_value(xa_next_, target_qc_);
+  const float gamma_c = static_cast<float>(lcfg_.cost_gamma);
+  yc_ = batch_.cost.array() + gamma_c * (1.0f - batch_.terminated.array()) * target_qc_.array();
+  if (!cost_critic_.update(xa_, yc_)) {
+    ++skipped_cost_updates_;
+    return;
+  }
+  cost_loss_.add(cost_critic_.last_loss());
+  cost_mean_.add(cost_critic_.last_mean());
+}
+
+void SacLag::add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob) {
+  const float lambda = static_cast<float>(lambda_.value());
+  if (lambda > 0.0f) {
+    cost_critic_.value_and_action_grad(xa_pi_, qc_pi_, grad_qc_action_);
+    grad_action += (lambda / static_cast<float>(cfg_.batch_size)) * grad_qc_action_;
+  }
+  const float norm = 1.0f / (1.0f + lambda);
+  grad_action *= norm;
+  grad_log_prob *= norm;
+}
+
+void SacLag::on_episode_end(double, double episode_cost) { lambda_.on_episode_end(episode_cost); }
+
+void SacLag::write_metrics(MetricsRow& row, const ReplayBuffer& replay) {
+  Sac::write_metrics(row, replay);
+  row.set("lambda", lambda_.value());
+  row.set("recent_episode_cost", lambda_.recent_cost());
+  row.set("loss/cost_critic", cost_loss_.mean());
+  row.set("cost_critic/mean", cost_mean_.mean());
+  row.set("skipped_cost_updates", static_cast<double>(skipped_cost_updates_));
+  cost_loss_.reset();
+  cost_mean_.reset();
+}
+
+void SacLag::save(std::ostream& out) const {
+  Sac::save(out);
+  cost_critic_.save(out);
+  lambda_.save(out);
+  write_pod(out, skipped_cost_updates_);
+}
+
+void SacLag::load(std::istream& in) {
+  Sac::load(in);
+  cost_critic_.load(in);
+  lambda_.load(in);
+  read_pod(in, skipped_cost_updates_);
+}
+
+}  // namespace ss

@@ -1,0 +1,43 @@
+#pragma once
+// SAC-Lagrangian: SAC plus a twin cost critic and a multiplier lambda driven by recent episodic cost
+// against the budget. Actor loss (alpha log pi - min Q + lambda Qc) / (1 + lambda), OmniSafe's
+// normalised form; Qc is the pessimistic (max) of the two cost critics.
+#include "algos/multiplier.hpp"
+#include "algos/sac.hpp"
+
+namespace ss {
+
+struct SacLagConfig {
+  SacConfig sac;
+  CriticConfig cost_critic;
+  double cost_gamma = 0.99;
+  MultiplierConfig lambda;
+};
+
+void add_saclag_keys(Schema& s);
+SacLagConfig saclag_config_from(const Config& cfg, const EnvSpec& spec);
+
+class SacLag final : public Sac {
+ public:
+  SacLag(const SacLagConfig& cfg, const EnvSpec& spec, uint64_t seed);
+
+  void update(const ReplayBuffer& replay) override;
+  void on_episode_end(double episode_return, double episode_cost) override;
+  void write_metrics(MetricsRow& row, const ReplayBuffer& replay) override;
+  void save(std::ostream& out) const override;
+  void load(std::istream& in) override;
+
+ private:
+  // yc = c + gamma_c (1 - terminated) max_j Qc_targ_j(x', a').
+  void update_cost_critics();
+  void add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob) override;
+
+  SacLagConfig lcfg_;
+  TwinCritic cost_critic_;
+  CostMultiplier lambda_;
+  nn::Matrix target_qc_, yc_, qc_pi_, grad_qc_action_;
+  MeanAccumulator cost_loss_, cost_mean_;
+  int64_t skipped_cost_updates_ = 0;
+};
+
+}  // namespace ss

@@ -1,0 +1,197 @@
+#include "algos/safesac.hpp"
+
+#include <cmath>
+#include <istream>
+#include <ostream>
+
+#include "io/binary_io.hpp"
+
+namespace ss {
+
+void add_safesac_keys(Schema& s) {
+  add_sac_keys(s);
+  s.string("algo.safety_model", "classifier", {"classifier", "exp_cost"},
+           "P(safe|x,a): a learned classifier, or exp(-kappa * cost)");
+  s.int_list("algo.classifier_hidden", {64, 64}, 1, 4096, "classifier hidden layer sizes");
+  s.real("algo.classifier_lr", 1e-3, 0.0, 1.0, "classifier Adam learning rate");
+  s.integer("algo.classifier_batch", 256, 1, 65536, "classifier mini-batch size");
+  s.integer("algo.classifier_steps", 1, 0, 1000, "classifier gradient steps per update");
+  s.real("algo.unsafe_fraction", 0.5, 0.0, 1.0, "share of each classifier batch drawn from unsafe transitions");
+  s.real("algo.unsafe_weight", 1.0, 0.0, 1e6, "loss weight of unsafe examples (positive-class weight)");
+  s.boolean("algo.prior_correction", true, "shift the classifier's logits back to the buffer's class prior");
+  s.integer("algo.holdout_every", 10, 0, 1000000, "every n-th episode is held out from classifier training (0: none)");
+  s.integer("algo.retrain_every", 0, 0, 1e12, "retrain the classifier from scratch every n updates (0: never)");
+  s.integer("algo.retrain_steps", 2000, 1, 1e9, "gradient steps of each retrain from scratch");
+  s.real("algo.kappa", 1.0, 0.0, 1e6, "exp_cost model: log P(safe) = -kappa * cost");
+  s.int_list("algo.safety_critic_hidden", {128, 128}, 1, 4096, "safety critic hidden layer sizes");
+  s.real("algo.safety_critic_lr", 3e-4, 0.0, 1.0, "safety critic Adam learning rate");
+  s.real("algo.safety_discount", 0.99, 0.0, 1.0, "discount gamma_s of the safety critics");
+  s.real("algo.safety_tau", 0.005, 0.0, 1.0, "Polyak rate of the target safety critics");
+  s.real("algo.p_min", 1e-3, 1e-12, 1.0, "P(safe) is clipped to [p_min, 1] before the log");
+  s.string("algo.beta_mode", "budget", {"fixed", "tied", "budget"},
+           "safety weight: a fixed number, tied to alpha, or adapted to meet the budget");
+  s.real("algo.beta", 1.0, 0.0, 1e6, "beta in fixed mode");
+  add_multiplier_keys(s, "beta", 0.0, 0.05);
+}
+
+SafeSacConfig safesac_config_from(const Config& cfg, const EnvSpec& spec) {
+  SafeSacConfig c;
+  c.sac = sac_config_from(cfg);
+  c.safety_model = cfg.get_string("algo.safety_model") == "exp_cost" ? SafeSacConfig::SafetyModel::exp_cost
+                                                                     : SafeSacConfig::SafetyModel::classifier;
+  const auto hidden = cfg.get_int_list("algo.classifier_hidden");
+  c.classifier.hidden.assign(hidden.begin(), hidden.end());
+  c.classifier.activation = c.sac.critic.activation;
+  c.classifier.adam = c.sac.critic.adam;
+  c.classifier.adam.lr = static_cast<float>(cfg.get_real("algo.classifier_lr"));
+  c.classifier.batch_size = static_cast<int>(cfg.get_int("algo.classifier_batch"));
+  c.classifier.unsafe_fraction = cfg.get_real("algo.unsafe_fraction");
+  c.classifier.unsafe_weight = cfg.get_real("algo.unsafe_weight");
+  c.classifier.prior_correction = cfg.get_bool("algo.prior_correction");
+  c.classifier.holdout_every = static_cast<int>(cfg.get_int("algo.holdout_every"));
+  c.classifier_steps = static_cast<int>(cfg.get_int("algo.classifier_steps"));
+  c.retrain_every = cfg.get_int("algo.retrain_every");
+  c.retrain_steps = static_cast<int>(cfg.get_int("algo.retrain_steps"));
+  c.kappa = cfg.get_real("algo.kappa");
+  const auto sc_hidden = cfg.get_int_list("algo.safety_critic_hidden");
+  c.safety_critic.hidden.assign(sc_hidden.begin(), sc_hidden.end());
+  c.safety_critic.activation = c.sac.critic.activation;
+  c.safety_critic.adam = c.sac.critic.adam;
+  c.safety_critic.adam.lr = static_cast<float>(cfg.get_real("algo.safety_critic_lr"));
+  c.safety_discount = cfg.get_real("algo.safety_discount");
+  c.safety_tau = cfg.get_real("algo.safety_tau");
+  c.p_min = cfg.get_real("algo.p_min");
+  const std::string mode = cfg.get_string("algo.beta_mode");
+  c.beta_mode = mode == "fixed"  ? SafeSacConfig::BetaMode::fixed
+                : mode == "tied" ? SafeSacConfig::BetaMode::tied
+                                 : SafeSacConfig::BetaMode::budget;
+  c.beta = cfg.get_real("algo.beta");
+  c.beta_multiplier = multiplier_config_from(cfg, "beta", spec.budget);
+  return c;
+}
+
+SafeSac::SafeSac(const SafeSacConfig& cfg, const EnvSpec& spec, uint64_t seed)
+    : Sac(cfg.sac, spec, seed),
+      scfg_(cfg),
+      diagnostics_rng_(derive_seed(seed, 7)),
+      safety_critic_(spec.obs_dim, spec.act_dim, cfg.safety_critic, cfg.sac.batch_size, Pessimism::min, rng_),
+      beta_multiplier_(cfg.beta_multiplier) {
+  if (cfg.safety_model == SafeSacConfig::SafetyModel::classifier)
+    classifier_ = std::make_unique<SafetyClassifier>(spec.obs_dim, spec.act_dim, cfg.classifier,
+                                                     cfg.sac.batch_size, rng_);
+  const int b = cfg.sac.batch_size;
+  log_p_.resize(1, b);
+  target_qs_.resize(1, b);
+  ys_.resize(1, b);
+  qs_pi_.resize(1, b);
+  grad_qs_action_.resize(spec.act_dim, b);
+}
+
+double SafeSac::beta() const {
+  switch (scfg_.beta_mode) {
+    case SafeSacConfig::BetaMode::fixed: return scfg_.beta;
+    case SafeSacConfig::BetaMode::tied: return temperature_.alpha();
+    case SafeSacConfig::BetaMode::budget: return beta_multiplier_.value();
+  }
+  return 0.0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// One gradient step of Algorithm 1.
+void SafeSac::update(const ReplayBuffer& replay) {
+  sample_batch(replay);
+  update_classifier(replay);      // 1. classifier P(safe | x, a)
+  sample_next_actions();          //    a' ~ pi(.|x'), shared by both critic pairs
+  update_safety_critics(replay);  // 2. safety critics toward log P + gamma_s min Qs_targ
+  update_critics();               // 3. reward critics (SAC)
+  update_actor();                 // 4. actor: SAC's loss - beta min Qs (add_actor_terms)
+  update_temperature();           // 5. temperature (SAC)
+  update_targets();               // 6. Polyak: reward targets, then safety targets
+  safety_critic_.update_targets(static_cast<float>(scfg_.safety_tau));
+}
+
+void SafeSac::update_classifier(const ReplayBuffer& replay) {
+  if (!classifier_) return;
+  int steps = scfg_.classifier_steps;
+  if (scfg_.retrain_every > 0 && updates_ % scfg_.retrain_every == 0) {
+    classifier_->reinitialize(rng_);
+    steps = scfg_.retrain_steps;
+  }
+  for (int k = 0; k < steps; ++k)
+    if (classifier_->train_step(replay, rng_)) classifier_loss_.add(classifier_->last_loss());
+}
+
+void SafeSac::update_safety_critics(const ReplayBuffer& replay) {
+  if (classifier_) {
+    classifier_->log_prob_safe(xa_, static_cast<float>(scfg_.p_min), replay, log_p_);
+  } else {
+    const float floor = std::log(static_cast<float>(scfg_.p_min));
+    log_p_ = (-static_cast<float>(scfg_.kappa) * batch_.cost.array()).max(floor);
+  }
+  mean_p_safe_.add(static_cast<double>(log_p_.array().exp().mean()));
+  safety_critic_.target_value(xa_next_, target_qs_);
+  const float gamma_s = static_cast<float>(scfg_.safety_discount);
+  ys_ = log_p_.array() + gamma_s * (1.0f - batch_.terminated.array()) * target_qs_.array();
+  if (!safety_critic_.update(xa_, ys_)) {
+    ++skipped_safety_updates_;
+    return;
+  }
+  safety_loss_.add(safety_critic_.last_loss());
+  safety_mean_.add(safety_critic_.last_mean());
+}
+
+void SafeSac::add_actor_terms(nn::Matrix& grad_action, nn::Matrix& /*grad_log_prob*/) {
+  const double b = beta();
+  if (b == 0.0) return;
+  safety_critic_.value_and_action_grad(xa_pi_, qs_pi_, grad_qs_action_);
+  grad_action -= static_cast<float>(b / cfg_.batch_size) * grad_qs_action_;
+}
+
+void SafeSac::on_episode_end(double, double episode_cost) { beta_multiplier_.on_episode_end(episode_cost); }
+
+void SafeSac::write_metrics(MetricsRow& row, const ReplayBuffer& replay) {
+  Sac::write_metrics(row, replay);
+  row.set("beta", beta());
+  row.set("recent_episode_cost", beta_multiplier_.recent_cost());
+  row.set("loss/safety_critic", safety_loss_.mean());
+  row.set("safety_critic/mean", safety_mean_.mean());
+  row.set("classifier/mean_p_safe", mean_p_safe_.mean());
+  row.set("skipped_safety_updates", static_cast<double>(skipped_safety_updates_));
+  if (classifier_) {
+    row.set("loss/classifier", classifier_loss_.mean());
+    const ClassificationMetrics m = classifier_->evaluate_holdout(replay, diagnostics_rng_, 1000);
+    row.set("classifier/holdout_accuracy", m.accuracy);
+    row.set("classifier/holdout_recall_unsafe", m.recall_unsafe);
+    row.set("classifier/holdout_precision_unsafe", m.precision_unsafe);
+    row.set("classifier/holdout_auc", m.auc);
+    row.set("classifier/holdout_unsafe", static_cast<double>(m.n_unsafe));
+  }
+  row.set("replay/unsafe_fraction",
+          replay.size() ? static_cast<double>(replay.num_unsafe()) / static_cast<double>(replay.size()) : 0.0);
+  classifier_loss_.reset();
+  mean_p_safe_.reset();
+  safety_loss_.reset();
+  safety_mean_.reset();
+}
+
+void SafeSac::save(std::ostream& out) const {
+  Sac::save(out);
+  safety_critic_.save(out);
+  beta_multiplier_.save(out);
+  write_pod(out, skipped_safety_updates_);
+  write_pod(out, diagnostics_rng_.state());
+  if (classifier_) classifier_->save(out);
+}
+
+void SafeSac::load(std::istream& in) {
+  Sac::load(in);
+  safety_critic_.load(in);
+  beta_multiplier_.load(in);
+  read_pod(in, skipped_safety_updates_);
+  Rng::State st;
+  read_pod(in, st);
+  diagnostics_rng_.set_state(st);
+  if (classifier_) classifier_->load(in);
+}
+
+}  // namespace ss

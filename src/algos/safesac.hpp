@@ -1,0 +1,65 @@
+#pragma once
+// SafeSAC: Soft Actor-Critic extended by probabilistic inference (the report's Algorithm 1, twin-Q
+// form). Objective E[sum_t r_t + beta log P(S_t | x_t, a_t) + alpha H(pi(.|x_t))]: a model of
+// P(safe | x, a) enters as log P, and twin safety critics Qs estimate sum_t gamma_s^t log P(S_t).
+//   P(safe | x, a): a learned classifier (safety_model=classifier) or exp(-kappa c) (exp_cost).
+//   beta: a fixed number, tied to alpha (the literal derivation), or adapted like a Lagrange
+//   multiplier so that recent episodic cost meets the budget.
+#include <memory>
+
+#include "algos/multiplier.hpp"
+#include "algos/sac.hpp"
+#include "algos/safety_classifier.hpp"
+
+namespace ss {
+
+struct SafeSacConfig {
+  SacConfig sac;
+  enum class SafetyModel { classifier, exp_cost } safety_model = SafetyModel::classifier;
+  ClassifierConfig classifier;
+  int classifier_steps = 1;     // classifier gradient steps per update
+  int64_t retrain_every = 0;    // > 0: retrain the classifier from scratch every this many updates
+  int retrain_steps = 2000;     // gradient steps of each retrain
+  double kappa = 1.0;           // exp_cost: log P = -kappa * c
+  CriticConfig safety_critic;
+  double safety_discount = 0.99;
+  double safety_tau = 0.005;
+  double p_min = 1e-3;
+  enum class BetaMode { fixed, tied, budget } beta_mode = BetaMode::budget;
+  double beta = 1.0;            // fixed mode
+  MultiplierConfig beta_multiplier;
+};
+
+void add_safesac_keys(Schema& s);
+SafeSacConfig safesac_config_from(const Config& cfg, const EnvSpec& spec);
+
+class SafeSac final : public Sac {
+ public:
+  SafeSac(const SafeSacConfig& cfg, const EnvSpec& spec, uint64_t seed);
+
+  void update(const ReplayBuffer& replay) override;
+  void on_episode_end(double episode_return, double episode_cost) override;
+  void write_metrics(MetricsRow& row, const ReplayBuffer& replay) override;
+  void save(std::ostream& out) const override;
+  void load(std::istream& in) override;
+
+  double beta() const;
+
+ private:
+  void update_classifier(const ReplayBuffer& replay);
+  // ys = log clip(P(S | x, a), p_min, 1) + gamma_s (1 - terminated) min_j Qs_targ_j(x', a').
+  void update_safety_critics(const ReplayBuffer& replay);
+  // Adds -beta * d min_j Qs_j(x, a) / da to the actor's gradient.
+  void add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob) override;
+
+  SafeSacConfig scfg_;
+  Rng diagnostics_rng_;  // held-out sampling for metrics, kept apart so it never alters training
+  std::unique_ptr<SafetyClassifier> classifier_;  // null for exp_cost
+  TwinCritic safety_critic_;
+  CostMultiplier beta_multiplier_;
+  nn::Matrix log_p_, target_qs_, ys_, qs_pi_, grad_qs_action_;
+  MeanAccumulator classifier_loss_, mean_p_safe_, safety_loss_, safety_mean_;
+  int64_t skipped_safety_updates_ = 0;
+};
+
+}  // namespace ss

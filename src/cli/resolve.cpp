@@ -1,0 +1,43 @@
+#include "cli/resolve.hpp"
+
+#include "algos/registry.hpp"
+#include "envs/registry.hpp"
+#include "rl/trainer.hpp"
+
+namespace ss::cli {
+
+namespace {
+constexpr const char* kDefaultAlgo = "sac";
+constexpr const char* kDefaultEnv = "pendulum";
+}  // namespace
+
+Config resolve_run_config(const std::vector<std::string>& overrides, const std::string& config_file) {
+  ConfigRequest req;
+  req.config_dir = default_config_dir();
+  if (!config_file.empty()) req.config_file = config_file;
+  req.overrides = overrides;
+  req.default_algo = kDefaultAlgo;
+  req.default_env = kDefaultEnv;
+  return resolve_config(req, run_schema);
+}
+
+std::string config_help() {
+  std::string text = "\nConfiguration keys (override as key=value; defaults shown before configs/ files apply):\n";
+  text += "  algo=" + std::string(kDefaultAlgo) + "  env=" + kDefaultEnv + "  experiment=<name>\n\n";
+  Schema common;
+  add_trainer_keys(common);
+  text += describe(common);
+  for (const auto& a : algo_names()) {
+    text += "\nalgo=" + a + ":\n";
+    text += describe(algo_schema(a));
+  }
+  for (const auto& e : env_catalogue()) {
+    const Schema s = env_schema(e.name);
+    if (s.keys().empty()) continue;
+    text += "\nenv=" + e.name + ":\n";
+    text += describe(s);
+  }
+  return text;
+}
+
+}  // namespace ss::cli

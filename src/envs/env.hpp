@@ -1,0 +1,42 @@
+#pragma once
+// The one environment interface. An environment's immutable description (EnvSpec) is separate from
+// its mutable episode state (whatever the implementation keeps between reset and step).
+#include <cstdint>
+#include <memory>
+#include <string>
+
+struct mjModel_;
+struct mjData_;
+
+namespace ss {
+
+struct EnvSpec {
+  std::string name;
+  int obs_dim = 0;
+  int act_dim = 0;
+  int max_episode_steps = 0;  // steps of this environment (after any action repeat)
+  bool has_cost = false;
+  double budget = 25.0;  // default limit on episodic cost for this task
+};
+
+struct StepResult {
+  double reward = 0.0;
+  double cost = 0.0;
+  bool terminated = false;  // a true end: do not bootstrap
+  bool truncated = false;   // time limit (or similar): bootstrap through it
+};
+
+class Env {
+ public:
+  virtual ~Env() = default;
+  virtual const EnvSpec& spec() const = 0;
+  // Starts a new episode whose randomness is decided entirely by `seed`; writes obs_dim floats.
+  virtual void reset(uint64_t seed, float* obs) = 0;
+  // Applies an action in [-1, 1]^act_dim (values outside are clipped), writes the next observation.
+  virtual StepResult step(const float* action, float* obs) = 0;
+  // MuJoCo worlds expose their model and data for rendering; others return null.
+  virtual const mjModel_* mj_model() const { return nullptr; }
+  virtual mjData_* mj_data() const { return nullptr; }
+};
+
+}  // namespace ss

@@ -1,0 +1,60 @@
+#pragma once
+// DeepMind Control Suite cartpole (balance, swingup) and cartpole_swingup_safe: swing-up with a
+// cost for leaving the middle of the rail. Physics at 100 Hz; with env.action_repeat = R one env
+// step holds the action for R physics steps and sums their rewards and costs, so an episode is
+// always 10 s (1000 / R env steps, rounded down).
+#include <memory>
+
+#include "envs/env.hpp"
+#include "envs/mujoco/mj_world.hpp"
+#include "io/config.hpp"
+
+namespace ss {
+
+enum class CartpoleTask { balance, swingup, swingup_safe };
+
+struct CartpoleParams {
+  CartpoleTask task = CartpoleTask::balance;
+  int action_repeat = 1;
+  double position_bound = 0.5;  // swingup_safe: cost 1 when |x| >= bound after a physics step
+  double budget = 25.0;         // swingup_safe only
+};
+
+// dm_control's rewards.tolerance with bounds (0, 0): 1 at x = 0, falling with |x| / margin
+// through `value_at_margin` at the margin; gaussian or quadratic (0 beyond the margin) shape.
+double dmc_tolerance(double x, double margin, double value_at_margin, bool quadratic);
+
+class Cartpole final : public Env {
+ public:
+  static constexpr int kPhysicsSteps = 1000;  // per episode
+  static constexpr int kObsDim = 5;
+
+  explicit Cartpole(CartpoleParams params);
+  const EnvSpec& spec() const override { return spec_; }
+  void reset(uint64_t seed, float* obs) override;
+  StepResult step(const float* action, float* obs) override;
+  const mjModel_* mj_model() const override { return world_.model(); }
+  mjData_* mj_data() const override { return world_.data(); }
+
+  // Test access: the state (x, pole angle from upright, their velocities), the control u.
+  void set_state(double x, double theta, double x_dot, double theta_dot);
+  void set_control(double u) { world_.data()->ctrl[0] = u; }
+  double cart_position() const { return world_.data()->qpos[0]; }
+  // dm_control's smooth reward of the current state and control.
+  double smooth_reward() const;
+  void observe(float* obs) const;
+
+ private:
+  CartpoleParams params_;
+  EnvSpec spec_;
+  MjWorld world_;
+  int pole_body_ = 0;
+  int steps_ = 0;
+};
+
+void cartpole_balance_schema(Schema& s);
+void cartpole_swingup_schema(Schema& s);
+void cartpole_swingup_safe_schema(Schema& s);
+std::unique_ptr<Env> make_cartpole(const Config& cfg, CartpoleTask task);
+
+}  // namespace ss

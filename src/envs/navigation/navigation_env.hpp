@@ -1,0 +1,84 @@
+#pragma once
+// Safe navigation with the point robot: reach goals (reward = progress in 2D distance, +1 per goal
+// reached, then a new goal), paying cost for hazards and for touching costly obstacles.
+// One class serves every layout; a NavParams decides which (see nav_params.hpp).
+//
+// The MJCF is compiled once per instance (the obstacle counts are fixed per instance); each reset
+// samples a new layout and moves the bodies there.
+#include <memory>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "envs/env.hpp"
+#include "envs/mujoco/mj_world.hpp"
+#include "envs/navigation/layout.hpp"
+#include "envs/navigation/nav_params.hpp"
+#include "io/config.hpp"
+
+namespace ss {
+
+enum class Obstacle { hazard, vase, pillar, gremlin };
+
+class NavigationEnv final : public Env {
+ public:
+  static constexpr int kObsDim = 60;
+  static constexpr double kActionNoiseStd = 0.01;
+
+  explicit NavigationEnv(NavParams params);
+  const EnvSpec& spec() const override { return spec_; }
+  void reset(uint64_t seed, float* obs) override;
+  StepResult step(const float* action, float* obs) override;
+  const mjModel_* mj_model() const override { return world_.model(); }
+  mjData_* mj_data() const override { return world_.data(); }
+
+  const NavParams& params() const { return params_; }
+  const ObstacleCounts& counts() const { return counts_; }
+  int count(Obstacle kind) const;
+
+  // Tooling and test access; positions are world-frame metres. Each placement zeroes the moved
+  // body's velocity and recomputes the derived quantities (mj_forward).
+  Vec2 robot_xy() const;
+  Vec2 goal_xy() const;
+  Vec2 obstacle_xy(Obstacle kind, int index) const;  // gremlins: where the gremlin is now
+  double distance_to_goal() const { return distance(robot_xy(), goal_xy()); }
+  void place_robot(Vec2 p, double heading);
+  void place_goal(Vec2 p);  // also restarts the distance reward from the new distance
+  void place_obstacle(Obstacle kind, int index, Vec2 p);  // gremlins: the centre of their circle
+  void observe(float* obs) const;
+
+ private:
+  void move_gremlin(int i, double yaw);
+  void set_mocaps();
+  bool replace_goal();
+  double step_cost() const;
+
+  NavParams params_;
+  ObstacleCounts counts_;
+  EnvSpec spec_;
+  MjWorld world_;
+
+  // Model lookups, fixed per instance.
+  int robot_body_ = 0, goal_body_ = 0;
+  int robot_qpos_ = 0, robot_dof_ = 0;  // x, y, z joints are consecutive
+  std::vector<int> hazard_body_, pillar_body_, vase_body_, vase_qpos_, vase_dof_;
+  std::vector<int> gremlin_body_, gremlin_qpos_, gremlin_dof_, gremlin_mocap_;
+  SensorSlot accelerometer_, velocimeter_, gyro_, magnetometer_;
+  enum Role : unsigned char { kNone, kRobot, kCostly };
+  std::vector<unsigned char> geom_role_;
+  std::vector<double> keepouts_;  // layout order: robot, goal, hazards, vases, pillars, gremlins
+
+  // Episode state.
+  Rng rng_, noise_rng_;
+  std::vector<Vec2> gremlin_centre_;
+  std::vector<double> gremlin_yaw_;
+  double last_dist_ = 0.0;
+  int steps_ = 0;
+};
+
+void point_goal1_schema(Schema& s);
+void point_goal2_schema(Schema& s);
+void point_to_goal_schema(Schema& s);
+// Builds the navigation layout `name` ("point_goal1", "point_goal2", "point_to_goal") from env.* keys.
+std::unique_ptr<Env> make_navigation_env(const Config& cfg, const std::string& name);
+
+}  // namespace ss

@@ -1,0 +1,45 @@
+#pragma once
+// Gymnasium Pendulum-v1, and pendulum_safe: the same with a forbidden angular sector on one side of
+// upright, so that an unconstrained swing-up pays cost and a safe one (from the other side) exists.
+#include <memory>
+
+#include "envs/env.hpp"
+#include "io/config.hpp"
+
+namespace ss {
+
+struct PendulumParams {
+  bool safe = false;
+  // pendulum_safe: cost 1 while the angle from upright (wrapped to [-pi, pi), positive
+  // counter-clockwise) lies in [sector_lo, sector_hi].
+  double sector_lo = 0.0;
+  double sector_hi = 0.0;
+  double budget = 0.0;
+};
+
+class Pendulum final : public Env {
+ public:
+  explicit Pendulum(PendulumParams params);
+  const EnvSpec& spec() const override { return spec_; }
+  void reset(uint64_t seed, float* obs) override;
+  StepResult step(const float* action, float* obs) override;
+
+  // Test access to the episode state.
+  double theta() const { return theta_; }
+  double theta_dot() const { return theta_dot_; }
+  void set_state(double theta, double theta_dot) { theta_ = theta; theta_dot_ = theta_dot; }
+  bool in_forbidden_sector(double theta) const;
+
+ private:
+  void observe(float* obs) const;
+  EnvSpec spec_;
+  PendulumParams params_;
+  double theta_ = 0.0, theta_dot_ = 0.0;
+  int steps_ = 0;
+};
+
+void pendulum_schema(Schema& s);
+void pendulum_safe_schema(Schema& s);
+std::unique_ptr<Env> make_pendulum(const Config& cfg, bool safe);
+
+}  // namespace ss

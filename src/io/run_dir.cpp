@@ -1,0 +1,107 @@
+#include "io/run_dir.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fcntl.h>
+#include <stdexcept>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+namespace ss {
+
+namespace fs = std::filesystem;
+
+bool holds_run(const fs::path& dir) {
+  for (const char* f : {"config.yaml", "metrics.csv", "metrics.jsonl", "summary.json"})
+    if (fs::exists(dir / f)) return true;
+  return false;
+}
+
+fs::path default_run_dir(const Config& cfg) {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char stamp[32];
+  std::strftime(stamp, sizeof(stamp), "%Y%m%d-%H%M%S", &tm);
+  return fs::path("runs") /
+         fmt::format("{}-{}-{}-s{}", stamp, cfg.get_string("algo"), cfg.get_string("env"), cfg.get_int("seed"));
+}
+
+void write_file_atomic(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw std::runtime_error(fmt::format("cannot write {}: {}", tmp.string(), std::strerror(errno)));
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw std::runtime_error(fmt::format("cannot write {}: {}", tmp.string(), std::strerror(err)));
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(fmt::format("cannot write {}: {}", tmp.string(), std::strerror(err)));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error(fmt::format("cannot rename {} to {}: {}", tmp.string(), path.string(), std::strerror(errno)));
+}
+
+RunDir::RunDir(fs::path dir, const Config& cfg, bool overwrite) : dir_(std::move(dir)) {
+  if (holds_run(dir_) && !overwrite)
+    throw std::runtime_error(fmt::format("{} already holds a run; choose another --out or pass --overwrite",
+                                         dir_.string()));
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec) throw std::runtime_error(fmt::format("cannot create run directory {}: {}", dir_.string(), ec.message()));
+  if (overwrite)
+    for (const char* f : {"metrics.csv", "metrics.jsonl", "summary.json"}) fs::remove(dir_ / f, ec);
+  write_file_atomic(dir_ / "config.yaml", cfg.to_yaml());
+  csv_.open(dir_ / "metrics.csv");
+  jsonl_.open(dir_ / "metrics.jsonl");
+  if (!csv_ || !jsonl_) throw std::runtime_error(fmt::format("cannot write metrics in {}", dir_.string()));
+}
+
+namespace {
+std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{:.10g}", v) : std::string(""); }
+}  // namespace
+
+void RunDir::append_metrics(const MetricsRow& row) {
+  if (columns_.empty()) {
+    for (const auto& kv : row.values()) columns_.push_back(kv.first);
+    std::string header;
+    for (const auto& c : columns_) header += (header.empty() ? "" : ",") + c;
+    csv_ << header << '\n';
+  }
+  std::string line;
+  for (size_t i = 0; i < columns_.size(); ++i) {
+    if (i) line += ',';
+    line += csv_number(row.get(columns_[i]));
+  }
+  csv_ << line << '\n';
+  csv_.flush();
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& kv : row.values()) {
+    if (std::isfinite(kv.second))
+      j[kv.first] = kv.second;
+    else
+      j[kv.first] = nullptr;
+  }
+  jsonl_ << j.dump() << '\n';
+  jsonl_.flush();
+  if (!csv_ || !jsonl_) throw std::runtime_error(fmt::format("cannot write metrics in {} (disk full?)", dir_.string()));
+}
+
+void RunDir::write_summary(const nlohmann::json& summary) {
+  write_file_atomic(dir_ / "summary.json", summary.dump(2) + "\n");
+}
+
+}  // namespace ss

@@ -1,0 +1,135 @@
+#include "rl/replay_buffer.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <istream>
+#include <ostream>
+#include <stdexcept>
+
+namespace ss {
+
+Batch::Batch(int obs_dim, int act_dim, int batch_size)
+    : obs(obs_dim, batch_size), act(act_dim, batch_size), next_obs(obs_dim, batch_size),
+      reward(1, batch_size), cost(1, batch_size), terminated(1, batch_size) {}
+
+ReplayBuffer::ReplayBuffer(int obs_dim, int act_dim, int64_t capacity)
+    : obs_dim_(obs_dim), act_dim_(act_dim), capacity_(capacity),
+      obs_(static_cast<size_t>(obs_dim * capacity)), act_(static_cast<size_t>(act_dim * capacity)),
+      next_obs_(static_cast<size_t>(obs_dim * capacity)), reward_(capacity), cost_(capacity),
+      terminated_(capacity), truncated_(capacity), episode_(capacity), unsafe_pos_(capacity, -1) {
+  if (capacity <= 0) throw std::invalid_argument("replay buffer capacity must be positive");
+}
+
+void ReplayBuffer::forget_unsafe(int64_t slot) {
+  const int64_t pos = unsafe_pos_[slot];
+  if (pos < 0) return;
+  const int64_t last = unsafe_.back();
+  unsafe_[pos] = last;
+  unsafe_pos_[last] = pos;
+  unsafe_.pop_back();
+  unsafe_pos_[slot] = -1;
+}
+
+void ReplayBuffer::add(const float* obs, const float* act, double reward, double cost,
+                       const float* next_obs, bool terminated, bool truncated, int64_t episode_id) {
+  const int64_t slot = next_;
+  forget_unsafe(slot);
+  std::memcpy(&obs_[slot * obs_dim_], obs, sizeof(float) * obs_dim_);
+  std::memcpy(&act_[slot * act_dim_], act, sizeof(float) * act_dim_);
+  std::memcpy(&next_obs_[slot * obs_dim_], next_obs, sizeof(float) * obs_dim_);
+  reward_[slot] = static_cast<float>(reward);
+  cost_[slot] = static_cast<float>(cost);
+  terminated_[slot] = terminated;
+  truncated_[slot] = truncated;
+  episode_[slot] = episode_id;
+  if (cost > 0.0) {
+    unsafe_pos_[slot] = static_cast<int64_t>(unsafe_.size());
+    unsafe_.push_back(slot);
+  }
+  next_ = (next_ + 1) % capacity_;
+  size_ = std::min(size_ + 1, capacity_);
+}
+
+void ReplayBuffer::copy_column(int64_t slot, Batch& out, int j) const {
+  std::memcpy(out.obs.col(j).data(), &obs_[slot * obs_dim_], sizeof(float) * obs_dim_);
+  std::memcpy(out.act.col(j).data(), &act_[slot * act_dim_], sizeof(float) * act_dim_);
+  std::memcpy(out.next_obs.col(j).data(), &next_obs_[slot * obs_dim_], sizeof(float) * obs_dim_);
+  out.reward(0, j) = reward_[slot];
+  out.cost(0, j) = cost_[slot];
+  out.terminated(0, j) = terminated_[slot] ? 1.0f : 0.0f;
+}
+
+void ReplayBuffer::sample(Rng& rng, Batch& out) const {
+  for (int j = 0; j < out.size(); ++j)
+    copy_column(static_cast<int64_t>(rng.below(static_cast<uint64_t>(size_))), out, j);
+}
+
+void ReplayBuffer::gather(const int64_t* indices, Batch& out) const {
+  for (int j = 0; j < out.size(); ++j) copy_column(indices[j], out, j);
+}
+
+namespace {
+template <class T>
+void write_vec(std::ostream& out, const std::vector<T>& v, size_t n) {
+  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(sizeof(T) * n));
+}
+template <class T>
+void read_vec(std::istream& in, std::vector<T>& v, size_t n) {
+  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(sizeof(T) * n));
+  if (!in) throw std::runtime_error("replay buffer: truncated data");
+}
+}  // namespace
+
+void ReplayBuffer::save(std::ostream& out) const {
+  const int64_t header[5] = {obs_dim_, act_dim_, capacity_, size_, next_};
+  out.write(reinterpret_cast<const char*>(header), sizeof(header));
+  // Only the filled prefix of the ring is written (slots beyond size_ are unused).
+  const size_t n = static_cast<size_t>(size_);
+  write_vec(out, obs_, n * obs_dim_);
+  write_vec(out, act_, n * act_dim_);
+  write_vec(out, next_obs_, n * obs_dim_);
+  write_vec(out, reward_, n);
+  write_vec(out, cost_, n);
+  write_vec(out, terminated_, n);
+  write_vec(out, truncated_, n);
+  write_vec(out, episode_, n);
+  const int64_t nu = static_cast<int64_t>(unsafe_.size());
+  out.write(reinterpret_cast<const char*>(&nu), sizeof(nu));
+  write_vec(out, unsafe_, unsafe_.size());
+}
+
+void ReplayBuffer::load(std::istream& in) {
+  int64_t header[5];
+  in.read(reinterpret_cast<char*>(header), sizeof(header));
+  if (!in) throw std::runtime_error("replay buffer: truncated header");
+  if (header[0] != obs_dim_ || header[1] != act_dim_ || header[2] != capacity_)
+    throw std::runtime_error("replay buffer: shape mismatch (checkpoint has obs " + std::to_string(header[0]) +
+                             ", act " + std::to_string(header[1]) + ", capacity " + std::to_string(header[2]) + ")");
+  if (header[3] < 0 || header[3] > capacity_ || header[4] < 0 || header[4] >= capacity_)
+    throw std::runtime_error("replay buffer: corrupt counters");
+  ReplayBuffer tmp(obs_dim_, act_dim_, capacity_);
+  tmp.size_ = header[3];
+  tmp.next_ = header[4];
+  const size_t n = static_cast<size_t>(tmp.size_);
+  read_vec(in, tmp.obs_, n * obs_dim_);
+  read_vec(in, tmp.act_, n * act_dim_);
+  read_vec(in, tmp.next_obs_, n * obs_dim_);
+  read_vec(in, tmp.reward_, n);
+  read_vec(in, tmp.cost_, n);
+  read_vec(in, tmp.terminated_, n);
+  read_vec(in, tmp.truncated_, n);
+  read_vec(in, tmp.episode_, n);
+  int64_t nu = 0;
+  in.read(reinterpret_cast<char*>(&nu), sizeof(nu));
+  if (!in || nu < 0 || nu > tmp.size_) throw std::runtime_error("replay buffer: corrupt unsafe index");
+  tmp.unsafe_.resize(static_cast<size_t>(nu));
+  read_vec(in, tmp.unsafe_, static_cast<size_t>(nu));
+  for (int64_t i = 0; i < nu; ++i) {
+    const int64_t slot = tmp.unsafe_[i];
+    if (slot < 0 || slot >= tmp.size_) throw std::runtime_error("replay buffer: corrupt unsafe index");
+    tmp.unsafe_pos_[slot] = i;
+  }
+  *this = std::move(tmp);
+}
+
+}  // namespace ss

@@ -1,0 +1,63 @@
+#pragma once
+// Fixed-capacity ring of transitions in contiguous column-major storage (one transition per column).
+// Besides uniform sampling it keeps the index set of unsafe transitions (cost > 0), so that a safety
+// classifier can draw class-balanced batches, and each transition's episode id, so that held-out
+// evaluation can be split by episode rather than by shuffled transition.
+#include <cstdint>
+#include <iosfwd>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "nn/tensor.hpp"
+
+namespace ss {
+
+// A sampled mini-batch, preallocated for a fixed batch size.
+struct Batch {
+  Batch() = default;
+  Batch(int obs_dim, int act_dim, int batch_size);
+  int size() const { return static_cast<int>(reward.cols()); }
+  nn::Matrix obs, act, next_obs;           // D x B, A x B, D x B
+  nn::Matrix reward, cost, terminated;     // 1 x B (terminated is 0/1)
+};
+
+class ReplayBuffer {
+ public:
+  ReplayBuffer(int obs_dim, int act_dim, int64_t capacity);
+
+  void add(const float* obs, const float* act, double reward, double cost, const float* next_obs,
+           bool terminated, bool truncated, int64_t episode_id);
+
+  int64_t size() const { return size_; }
+  int64_t capacity() const { return capacity_; }
+  int obs_dim() const { return obs_dim_; }
+  int act_dim() const { return act_dim_; }
+  int64_t num_unsafe() const { return static_cast<int64_t>(unsafe_.size()); }
+
+  // Uniform sample with replacement.
+  void sample(Rng& rng, Batch& out) const;
+  // Copies the transitions at `indices` (slot numbers in [0, size())) into `out`.
+  void gather(const int64_t* indices, Batch& out) const;
+  // Slot of a uniformly drawn unsafe transition; requires num_unsafe() > 0.
+  int64_t sample_unsafe_index(Rng& rng) const { return unsafe_[rng.below(unsafe_.size())]; }
+
+  double cost_at(int64_t slot) const { return cost_[slot]; }
+  int64_t episode_at(int64_t slot) const { return episode_[slot]; }
+
+  void save(std::ostream& out) const;
+  void load(std::istream& in);  // throws on mismatch; leaves *this untouched on failure
+
+ private:
+  void forget_unsafe(int64_t slot);
+  void copy_column(int64_t slot, Batch& out, int j) const;
+
+  int obs_dim_, act_dim_;
+  int64_t capacity_, size_ = 0, next_ = 0;
+  std::vector<float> obs_, act_, next_obs_, reward_, cost_;
+  std::vector<uint8_t> terminated_, truncated_;
+  std::vector<int64_t> episode_;
+  std::vector<int64_t> unsafe_;      // slots with cost > 0
+  std::vector<int64_t> unsafe_pos_;  // slot -> position in unsafe_, or -1
+};
+
+}  // namespace ss

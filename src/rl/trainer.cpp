@@ -1,0 +1,192 @@
+#include "rl/trainer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "rl/progress.hpp"
+#include "rl/replay_buffer.hpp"
+#include "rl/vec_env.hpp"
+
+namespace ss {
+
+void add_trainer_keys(Schema& s) {
+  s.integer("seed", 0, 0, 4294967295.0, "one seed decides everything");
+  s.integer("train.total_steps", 100000, 1, 1e12, "environment steps in total (over all envs)");
+  s.integer("train.warmup_steps", 1000, 0, 1e12, "uniform random actions for this many env steps");
+  s.integer("train.update_after", 1000, 1, 1e12, "gradient updates start after this many transitions");
+  s.integer("train.updates_per_step", 1, 1, 1000, "gradient steps per environment step");
+  s.integer("train.num_envs", 1, 1, 1024, "environments stepped in lockstep");
+  s.integer("train.eval_every", 5000, 1, 1e12, "env steps between evaluations (one metrics row each)");
+  s.integer("train.eval_episodes", 5, 1, 10000, "episodes per evaluation, mean action");
+  s.integer("train.replay_size", 1000000, 1, 1e9, "replay buffer capacity (transitions)");
+  s.string("train.progress", "auto", {"auto", "live", "plain", "off"}, "progress display");
+}
+
+TrainerConfig trainer_config_from(const Config& cfg) {
+  TrainerConfig t;
+  t.total_steps = cfg.get_int("train.total_steps");
+  t.warmup_steps = cfg.get_int("train.warmup_steps");
+  t.update_after = cfg.get_int("train.update_after");
+  t.updates_per_step = static_cast<int>(cfg.get_int("train.updates_per_step"));
+  t.num_envs = static_cast<int>(cfg.get_int("train.num_envs"));
+  t.eval_every = cfg.get_int("train.eval_every");
+  t.eval_episodes = static_cast<int>(cfg.get_int("train.eval_episodes"));
+  t.replay_size = cfg.get_int("train.replay_size");
+  t.seed = static_cast<uint64_t>(cfg.get_int("seed"));
+  t.progress = cfg.get_string("train.progress");
+  return t;
+}
+
+namespace {
+
+// Seeds are derived per purpose so that, e.g., adding evaluation never changes training.
+enum SeedStream : uint64_t { kTrainEnvs = 1, kWarmup = 2, kEvalEnvs = 3 };
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+EvalResult evaluate(Agent& agent, const EnvFactory& make_env, int episodes, uint64_t seed) {
+  std::vector<std::unique_ptr<Env>> envs;
+  for (int k = 0; k < episodes; ++k) envs.push_back(make_env());
+  const EnvSpec spec = envs.front()->spec();
+  nn::Matrix obs(spec.obs_dim, episodes), action(spec.act_dim, episodes);
+  std::vector<double> ret(episodes, 0.0), cost(episodes, 0.0);
+  std::vector<bool> done(episodes, false);
+  int64_t steps = 0;
+  for (int k = 0; k < episodes; ++k) envs[k]->reset(derive_seed(seed, static_cast<uint64_t>(k)), obs.col(k).data());
+  int running = episodes;
+  while (running > 0) {
+    agent.act(obs, action, /*deterministic=*/true);
+    for (int k = 0; k < episodes; ++k) {
+      if (done[k]) continue;
+      const StepResult r = envs[k]->step(action.col(k).data(), obs.col(k).data());
+      const bool finite = std::isfinite(r.reward) && std::isfinite(r.cost);
+      if (finite) {
+        ret[k] += r.reward;
+        cost[k] += r.cost;
+        ++steps;
+      }
+      if (!finite || r.terminated || r.truncated) {
+        done[k] = true;
+        --running;
+      }
+    }
+  }
+  EvalResult e;
+  for (int k = 0; k < episodes; ++k) {
+    e.mean_return += ret[k] / episodes;
+    e.mean_cost += cost[k] / episodes;
+  }
+  for (int k = 0; k < episodes; ++k) {
+    e.std_return += (ret[k] - e.mean_return) * (ret[k] - e.mean_return) / episodes;
+    e.std_cost += (cost[k] - e.mean_cost) * (cost[k] - e.mean_cost) / episodes;
+  }
+  e.std_return = std::sqrt(e.std_return);
+  e.std_cost = std::sqrt(e.std_cost);
+  double total_cost = 0.0;
+  for (double c : cost) total_cost += c;
+  e.cost_rate = steps > 0 ? total_cost / static_cast<double>(steps) : 0.0;
+  return e;
+}
+
+TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& agent, const MetricsSink& sink) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::unique_ptr<Env>> envs;
+  for (int i = 0; i < cfg.num_envs; ++i) envs.push_back(make_env());
+  VecEnv vec(std::move(envs), derive_seed(cfg.seed, kTrainEnvs));
+  const EnvSpec spec = vec.spec();
+  ReplayBuffer replay(spec.obs_dim, spec.act_dim, cfg.replay_size);
+  Rng warmup_rng(derive_seed(cfg.seed, kWarmup));
+  Progress progress(Progress::parse_mode(cfg.progress), cfg.total_steps);
+
+  nn::Matrix action(spec.act_dim, cfg.num_envs);
+  std::vector<EpisodeEnd> ended;
+  vec.reset_all();
+
+  int64_t steps = 0, next_eval = cfg.eval_every;
+  double total_cost = 0.0;
+  int64_t total_episodes = 0;
+  MeanAccumulator epoch_return, epoch_cost, epoch_feasible;
+  double epoch_step_cost = 0.0;
+  int64_t epoch_steps = 0;
+  auto epoch_start = std::chrono::steady_clock::now();
+  double last_return = NAN, last_cost = NAN;
+  TrainResult result;
+
+  while (steps < cfg.total_steps) {
+    if (steps < cfg.warmup_steps) {
+      for (Eigen::Index k = 0; k < action.size(); ++k)
+        action.data()[k] = static_cast<float>(warmup_rng.uniform(-1.0, 1.0));
+    } else {
+      agent.act(vec.obs(), action, /*deterministic=*/false);
+    }
+    ended.clear();
+    const double step_cost = vec.step(action, &replay, ended);
+    steps += cfg.num_envs;
+    epoch_steps += cfg.num_envs;
+    total_cost += step_cost;
+    epoch_step_cost += step_cost;
+    for (const EpisodeEnd& e : ended) {
+      if (e.invalid) continue;
+      ++total_episodes;
+      epoch_return.add(e.episode_return);
+      epoch_cost.add(e.episode_cost);
+      epoch_feasible.add(e.episode_cost <= spec.budget ? 1.0 : 0.0);
+      last_return = e.episode_return;
+      last_cost = e.episode_cost;
+      agent.on_episode_end(e.episode_return, e.episode_cost);
+    }
+
+    if (replay.size() >= cfg.update_after) {
+      const int updates = cfg.updates_per_step * cfg.num_envs;
+      for (int u = 0; u < updates; ++u) agent.update(replay);
+    }
+    progress.tick(steps, last_return, last_cost);
+
+    if (steps >= next_eval || steps >= cfg.total_steps) {
+      next_eval += cfg.eval_every;
+      const EvalResult ev = evaluate(agent, make_env, cfg.eval_episodes, derive_seed(cfg.seed, kEvalEnvs));
+      const double epoch_seconds = seconds_since(epoch_start);
+      MetricsRow row;
+      row.set("env_steps", static_cast<double>(steps));
+      row.set("wall_seconds", seconds_since(t0));
+      row.set("train/objective", epoch_return.mean());
+      row.set("train/episode_cost", epoch_cost.mean());
+      row.set("train/cost_rate", steps > 0 ? total_cost / static_cast<double>(steps) : 0.0);
+      row.set("train/epoch_cost_rate", epoch_steps > 0 ? epoch_step_cost / static_cast<double>(epoch_steps) : 0.0);
+      row.set("train/feasibility", epoch_feasible.mean());
+      row.set("train/episodes", static_cast<double>(total_episodes));
+      row.set("train/fps", epoch_seconds > 0 ? static_cast<double>(epoch_steps) / epoch_seconds : 0.0);
+      row.set("eval/return", ev.mean_return);
+      row.set("eval/return_std", ev.std_return);
+      row.set("eval/cost", ev.mean_cost);
+      row.set("eval/cost_std", ev.std_cost);
+      row.set("train/nonfinite_env_events", static_cast<double>(vec.nonfinite_events()));
+      agent.write_metrics(row, replay);
+      sink(row);
+      progress.epoch(steps, ev.mean_return, ev.mean_cost);
+      result.eval_return = ev.mean_return;
+      result.eval_cost = ev.mean_cost;
+      epoch_return.reset();
+      epoch_cost.reset();
+      epoch_feasible.reset();
+      epoch_step_cost = 0.0;
+      epoch_steps = 0;
+      epoch_start = std::chrono::steady_clock::now();
+    }
+  }
+  progress.finish();
+  result.env_steps = steps;
+  result.wall_seconds = seconds_since(t0);
+  result.train_cost_rate = steps > 0 ? total_cost / static_cast<double>(steps) : 0.0;
+  result.train_episodes = total_episodes;
+  return result;
+}
+
+}  // namespace ss

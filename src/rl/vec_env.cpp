@@ -1,0 +1,77 @@
+#include "rl/vec_env.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "core/rng.hpp"
+
+namespace ss {
+
+VecEnv::VecEnv(std::vector<std::unique_ptr<Env>> envs, uint64_t seed) : envs_(std::move(envs)), seed_(seed) {
+  if (envs_.empty()) throw std::invalid_argument("VecEnv needs at least one environment");
+  const int n = num_envs();
+  obs_.resize(spec().obs_dim, n);
+  next_obs_.resize(spec().obs_dim, n);
+  episode_count_.assign(n, 0);
+  episode_id_.assign(n, -1);
+  ep_return_.assign(n, 0.0);
+  ep_cost_.assign(n, 0.0);
+  ep_length_.assign(n, 0);
+}
+
+void VecEnv::reset_env(int i) {
+  envs_[i]->reset(derive_seed(seed_, static_cast<uint64_t>(i), static_cast<uint64_t>(episode_count_[i])),
+                  obs_.col(i).data());
+  ++episode_count_[i];
+  episode_id_[i] = next_episode_id_++;
+  ep_return_[i] = ep_cost_[i] = 0.0;
+  ep_length_[i] = 0;
+}
+
+void VecEnv::reset_all() {
+  for (int i = 0; i < num_envs(); ++i) reset_env(i);
+}
+
+namespace {
+bool all_finite(const float* v, int n) {
+  for (int k = 0; k < n; ++k)
+    if (!std::isfinite(v[k])) return false;
+  return true;
+}
+}  // namespace
+
+double VecEnv::step(const nn::Matrix& action, ReplayBuffer* replay, std::vector<EpisodeEnd>& ended) {
+  const int d = spec().obs_dim;
+  double cost_sum = 0.0;
+  for (int i = 0; i < num_envs(); ++i) {
+    float* next = next_obs_.col(i).data();
+    const StepResult r = envs_[i]->step(action.col(i).data(), next);
+    const bool finite = all_finite(next, d) && std::isfinite(r.reward) && std::isfinite(r.cost);
+    if (!finite) {
+      // A non-finite value would poison the replay buffer: drop the transition, end the episode.
+      ++nonfinite_events_;
+      std::fprintf(stderr, "warning: %s env %d produced a non-finite observation/reward/cost; episode ended\n",
+                   spec().name.c_str(), i);
+      ended.push_back({i, ep_return_[i], ep_cost_[i], ep_length_[i], true});
+      reset_env(i);
+      continue;
+    }
+    ep_return_[i] += r.reward;
+    ep_cost_[i] += r.cost;
+    ++ep_length_[i];
+    cost_sum += r.cost;
+    if (replay)
+      replay->add(obs_.col(i).data(), action.col(i).data(), r.reward, r.cost, next, r.terminated, r.truncated,
+                  episode_id_[i]);
+    if (r.terminated || r.truncated) {
+      ended.push_back({i, ep_return_[i], ep_cost_[i], ep_length_[i], false});
+      reset_env(i);
+    } else {
+      obs_.col(i) = next_obs_.col(i);
+    }
+  }
+  return cost_sum;
+}
+
+}  // namespace ss

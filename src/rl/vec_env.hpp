@@ -1,0 +1,53 @@
+#pragma once
+// Runs N environments in lockstep with auto-reset. Episode k of environment i is seeded with
+// derive_seed(seed, i, k), so one seed decides every episode regardless of timing.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "envs/env.hpp"
+#include "nn/tensor.hpp"
+#include "rl/replay_buffer.hpp"
+
+namespace ss {
+
+struct EpisodeEnd {
+  int env = 0;
+  double episode_return = 0.0;
+  double episode_cost = 0.0;
+  int length = 0;
+  bool invalid = false;  // ended early because the environment produced a non-finite value
+};
+
+class VecEnv {
+ public:
+  VecEnv(std::vector<std::unique_ptr<Env>> envs, uint64_t seed);
+
+  const EnvSpec& spec() const { return envs_.front()->spec(); }
+  int num_envs() const { return static_cast<int>(envs_.size()); }
+  Env& env(int i) { return *envs_[i]; }
+
+  void reset_all();
+  const nn::Matrix& obs() const { return obs_; }  // obs_dim x N
+
+  // Steps each environment with its column of `action` (act_dim x N). Valid transitions go to
+  // `replay` (if not null); finished episodes are appended to `ended`. Returns the summed cost.
+  double step(const nn::Matrix& action, ReplayBuffer* replay, std::vector<EpisodeEnd>& ended);
+
+  int64_t episodes_started() const { return next_episode_id_; }
+  int64_t nonfinite_events() const { return nonfinite_events_; }
+
+ private:
+  void reset_env(int i);
+
+  std::vector<std::unique_ptr<Env>> envs_;
+  uint64_t seed_;
+  nn::Matrix obs_, next_obs_;
+  std::vector<int64_t> episode_count_, episode_id_;
+  std::vector<double> ep_return_, ep_cost_;
+  std::vector<int> ep_length_;
+  int64_t next_episode_id_ = 0;
+  int64_t nonfinite_events_ = 0;
+};
+
+}  // namespace ss

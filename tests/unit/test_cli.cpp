@@ -1,0 +1,83 @@
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "test_util.hpp"
+
+using namespace ss::test;
+namespace fs = std::filesystem;
+
+TEST(Cli, BadOverridesFailWithOneLineNamingTheKeyAndWriteNothing) {
+  const fs::path dir = temp_dir("bad");
+  const std::pair<const char*, const char*> cases[] = {
+      {"train.total_steps=-5", "train.total_steps"},
+      {"algo=nope", "algo"},
+      {"algo.batch_size=abc", "algo.batch_size"},
+      {"algo.no_such_key=1", "algo.no_such_key"},
+  };
+  for (const auto& [override_text, key] : cases) {
+    const fs::path out = dir / "run";
+    const auto r = run_command(safesac() + "train " + override_text + " --out " + out.string());
+    EXPECT_NE(r.exit_code, 0) << override_text;
+    EXPECT_NE(r.output.find(key), std::string::npos) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    EXPECT_FALSE(fs::exists(out)) << override_text;
+  }
+}
+
+TEST(Cli, TrainWritesResolvedConfigMetricsAndSummaryAndRefusesOverwrite) {
+  const fs::path out = temp_dir("train") / "run";
+  const std::string cmd = safesac() + "train experiment=pendulum_fast train.total_steps=600 train.eval_every=300 " +
+                          "train.eval_episodes=2 train.progress=off seed=3 --out " + out.string();
+  const auto r = run_command(cmd);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* f : {"config.yaml", "metrics.csv", "metrics.jsonl", "summary.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  std::ifstream sj(out / "summary.json");
+  const auto summary = nlohmann::json::parse(sj);
+  for (const char* k : {"algo", "env", "seed", "env_steps", "wall_seconds", "eval_return", "eval_cost",
+                        "train_cost_rate"})
+    EXPECT_TRUE(summary.contains(k)) << k;
+  EXPECT_EQ(summary["env_steps"], 600);
+  EXPECT_EQ(summary["seed"], 3);
+  std::ifstream csv(out / "metrics.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  for (const char* col : {"env_steps", "wall_seconds", "train/objective", "train/cost_rate", "train/feasibility",
+                          "eval/return", "eval/cost", "train/fps", "loss/critic", "loss/actor", "alpha"})
+    EXPECT_NE(header.find(col), std::string::npos) << col;
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 2);
+
+  // Same command again: refused, the first run untouched.
+  const auto again = run_command(cmd);
+  EXPECT_NE(again.exit_code, 0);
+  EXPECT_NE(again.output.find("already holds a run"), std::string::npos) << again.output;
+
+  // The resolved config reproduces the run exactly.
+  const fs::path replay = out.parent_path() / "replay";
+  const auto rerun = run_command(safesac() + "train --config " + (out / "config.yaml").string() + " --out " +
+                                 replay.string());
+  ASSERT_EQ(rerun.exit_code, 0) << rerun.output;
+  std::ifstream s2(replay / "summary.json");
+  const auto summary2 = nlohmann::json::parse(s2);
+  EXPECT_EQ(summary2["eval_return"], summary["eval_return"]);
+}
+
+TEST(Cli, EnvsListsTheCatalogue) {
+  const auto r = run_command(safesac() + "envs");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("pendulum "), std::string::npos);
+  EXPECT_NE(r.output.find("pendulum_safe"), std::string::npos);
+}
+
+TEST(Cli, HelpListsKeysWithDefaults) {
+  const auto r = run_command(safesac() + "train --help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.output.find("train.total_steps"), std::string::npos);
+  EXPECT_NE(r.output.find("algo.batch_size"), std::string::npos);
+  EXPECT_NE(r.output.find("algo.safety_discount"), std::string::npos);
+}

@@ -1,0 +1,125 @@
+// Vectorised runner, multipliers, classification metrics.
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "algos/multiplier.hpp"
+#include "envs/pendulum.hpp"
+#include "rl/classification_metrics.hpp"
+#include "rl/vec_env.hpp"
+
+using namespace ss;
+
+namespace {
+std::vector<std::unique_ptr<Env>> pendulums(int n) {
+  std::vector<std::unique_ptr<Env>> v;
+  for (int i = 0; i < n; ++i) v.push_back(std::make_unique<Pendulum>(PendulumParams{}));
+  return v;
+}
+
+// Emits a NaN observation on its third step.
+class NanEnv final : public Env {
+ public:
+  NanEnv() { spec_ = {"nan", 1, 1, 10, false, 0.0}; }
+  const EnvSpec& spec() const override { return spec_; }
+  void reset(uint64_t, float* obs) override { t_ = 0; obs[0] = 0; }
+  StepResult step(const float*, float* obs) override {
+    ++t_;
+    obs[0] = t_ == 3 ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(t_);
+    return {1.0, 0.0, false, t_ >= 10};
+  }
+ private:
+  EnvSpec spec_;
+  int t_ = 0;
+};
+}  // namespace
+
+TEST(VecEnv, AutoResetsAndIsDeterministic) {
+  VecEnv a(pendulums(3), 11), b(pendulums(3), 11);
+  a.reset_all();
+  b.reset_all();
+  ReplayBuffer ra(3, 1, 2000), rb(3, 1, 2000);
+  nn::Matrix act = nn::Matrix::Constant(1, 3, 0.3f);
+  std::vector<EpisodeEnd> ea, eb;
+  for (int t = 0; t < 450; ++t) {
+    a.step(act, &ra, ea);
+    b.step(act, &rb, eb);
+  }
+  EXPECT_EQ(a.obs(), b.obs());
+  EXPECT_EQ(ea.size(), 6u);  // two 200-step episodes per env
+  for (const auto& e : ea) EXPECT_EQ(e.length, 200);
+  EXPECT_EQ(a.episodes_started(), 9);
+  EXPECT_EQ(ra.size(), 1350);
+  // Different environments in the vector got different start states.
+  EXPECT_NE(a.obs()(2, 0), a.obs()(2, 1));
+}
+
+TEST(VecEnv, NonFiniteObservationEndsEpisodeWithoutPoisoningTheBuffer) {
+  std::vector<std::unique_ptr<Env>> v;
+  v.push_back(std::make_unique<NanEnv>());
+  VecEnv vec(std::move(v), 0);
+  vec.reset_all();
+  ReplayBuffer rb(1, 1, 100);
+  nn::Matrix act = nn::Matrix::Zero(1, 1);
+  std::vector<EpisodeEnd> ended;
+  for (int t = 0; t < 5; ++t) vec.step(act, &rb, ended);
+  EXPECT_EQ(vec.nonfinite_events(), 1);
+  ASSERT_EQ(ended.size(), 1u);
+  EXPECT_TRUE(ended[0].invalid);
+  EXPECT_EQ(rb.size(), 4);  // 2 good, NaN dropped, 2 more after reset
+  Rng rng(0);
+  Batch b(1, 1, 50);
+  rb.sample(rng, b);
+  EXPECT_TRUE(b.next_obs.allFinite());
+}
+
+TEST(CostMultiplier, PlainRisesAboveBudgetAndFallsToZeroBelow) {
+  MultiplierConfig c;
+  c.budget = 10;
+  c.lr = 0.1;
+  c.window = 2;
+  CostMultiplier m(c);
+  for (int k = 0; k < 5; ++k) m.on_episode_end(30);
+  EXPECT_NEAR(m.value(), 5 * 0.1 * 20, 1e-9);
+  for (int k = 0; k < 50; ++k) m.on_episode_end(0);
+  EXPECT_EQ(m.value(), 0.0);
+}
+
+TEST(CostMultiplier, PidIntegratesAndReactsToIncrease) {
+  MultiplierConfig c;
+  c.form = MultiplierConfig::Form::pid;
+  c.budget = 10;
+  c.kp = 0.5;
+  c.ki = 0.1;
+  c.kd = 1.0;
+  c.window = 1;
+  CostMultiplier m(c);
+  m.on_episode_end(20);  // e = 10: I = 1, P = 5, D = 20
+  EXPECT_NEAR(m.value(), 5 + 1 + 20, 1e-9);
+  m.on_episode_end(20);  // I = 2, D = 0
+  EXPECT_NEAR(m.value(), 5 + 2, 1e-9);
+}
+
+TEST(ClassificationMetrics, PerfectRandomAndInvertedScores) {
+  const std::vector<float> unsafe = {0.9f, 0.8f, 0.7f}, safe = {0.1f, 0.2f, 0.3f, 0.4f};
+  auto m = classification_metrics(unsafe, safe, 0.1);
+  EXPECT_DOUBLE_EQ(m.auc, 1.0);
+  EXPECT_DOUBLE_EQ(m.recall_unsafe, 1.0);
+  EXPECT_DOUBLE_EQ(m.precision_unsafe, 1.0);
+  EXPECT_DOUBLE_EQ(m.accuracy, 1.0);
+  auto inv = classification_metrics(safe, unsafe, 0.1);
+  EXPECT_DOUBLE_EQ(inv.auc, 0.0);
+  EXPECT_DOUBLE_EQ(roc_auc({0.5f, 0.5f}, {0.5f}), 0.5);
+}
+
+TEST(ClassificationMetrics, PrecisionUsesThePrior) {
+  // Recall 1, false-positive rate 0.5: with 10% unsafe, precision = 0.1 / (0.1 + 0.45).
+  auto m = classification_metrics({0.9f, 0.9f}, {0.9f, 0.1f}, 0.1);
+  EXPECT_NEAR(m.precision_unsafe, 0.1 / 0.55, 1e-9);
+  EXPECT_NEAR(m.accuracy, 0.1 + 0.9 * 0.5, 1e-9);
+  EXPECT_NEAR(m.balanced_accuracy, 0.75, 1e-9);
+  double w = 0;
+  for (const auto& b : m.calibration) w += b.weight;
+  EXPECT_NEAR(w, 1.0, 1e-9);
+}
