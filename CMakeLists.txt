@@ -76,3 +76,5 @@ if(SAFESAC_BUILD_BENCH)
     target_link_libraries(safesac_microbench PRIVATE safesac_core benchmark::benchmark benchmark::benchmark_main)
   endif()
 endif()
+
+include(cmake/slurm_tests.cmake)

@@ -5,4 +5,4 @@
 # starts inside the sector). Episodes are 200 steps.
 sector_lo: 0.4
 sector_hi: 1.4
-budget: 5.0
+budget: 1.0   # about 0.4 per episode is unavoidable (starts inside the sector); SAC pays ~4.7

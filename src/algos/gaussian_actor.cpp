@@ -39,8 +39,9 @@ void GaussianActor::sample(nn::ConstMatrixRef obs, Rng& rng) {
 bool GaussianActor::step(nn::ConstMatrixRef grad_action, nn::ConstMatrixRef grad_log_prob) {
   nn::backward(cfg_.head, ws_.output(), work_, grad_action, grad_log_prob, grad_head_);
   nn::backward(params_, ws_, grad_head_, &grad_, nullptr);
-  if (!nn::all_finite(grad_)) return false;
-  adam_.step(params_, grad_);
+  const nn::GradStats stats = nn::grad_stats(grad_);
+  if (!stats.finite) return false;
+  adam_.step(params_, grad_, stats.norm);
   return true;
 }
 

@@ -14,11 +14,11 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
   s.real("algo.budget", -1.0, -1.0, 1e9, "limit on episodic cost; -1 uses the environment's env.budget");
   s.string("algo.multiplier", "plain", {"plain", "pid"}, "update rule of the " + p + " multiplier");
   s.real("algo." + p + "_init", initial, 0.0, 1e6, "initial value of " + p);
-  s.real("algo." + p + "_lr", lr, 0.0, 1e6, "plain form: step size per episode on (Jc - budget)");
+  s.real("algo." + p + "_lr", lr, 0.0, 1e6, "plain form: step per episode on (Jc - budget) / max(budget, 1)");
   s.real("algo." + p + "_max", 1e3, 0.0, 1e9, "upper bound of " + p);
   s.real("algo.pid_kp", 0.0, 0.0, 1e6, "PID form: proportional gain");
   s.real("algo.pid_ki", 0.01, 0.0, 1e6, "PID form: integral gain");
-  s.real("algo.pid_kd", 0.0, 0.0, 1e6, "PID form: derivative gain (on cost increase)");
+  s.real("algo.pid_kd", 0.0, 0.0, 1e6, "PID form: derivative gain (on cost increase, relative to the budget)");
   s.integer("algo.cost_window", 10, 1, 100000, "episodes averaged for the recent episodic cost Jc");
 }
 
@@ -52,12 +52,13 @@ void CostMultiplier::on_episode_end(double episode_cost) {
   recent_.push_back(episode_cost);
   while (static_cast<int>(recent_.size()) > cfg_.window) recent_.pop_front();
   const double jc = recent_cost();
-  const double error = jc - cfg_.budget;
+  // Relative to the budget, so one learning rate serves budgets of 1 and of 25 alike.
+  const double error = (jc - cfg_.budget) / std::max(cfg_.budget, 1.0);
   if (cfg_.form == MultiplierConfig::Form::plain) {
     value_ = value_ + cfg_.lr * error;
   } else {
     integral_ = std::max(0.0, integral_ + cfg_.ki * error);
-    const double derivative = std::max(0.0, jc - previous_cost_);
+    const double derivative = std::max(0.0, jc - previous_cost_) / std::max(cfg_.budget, 1.0);
     value_ = cfg_.kp * error + integral_ + cfg_.kd * derivative;
   }
   value_ = std::clamp(value_, 0.0, cfg_.max_value);

@@ -1,8 +1,9 @@
 #pragma once
 // A Lagrange multiplier driven by recent episodic cost against a budget: SAC-Lagrangian's lambda and
-// SafeSAC's beta in budget mode. Plain form: lambda <- max(0, lambda + lr (Jc - d)); PID form
-// (Stooke et al. 2020): lambda = max(0, kp e + I + kd max(0, Jc - Jc_prev)), I <- max(0, I + ki e),
-// with e = Jc - d and Jc the mean cost of the last `window` training episodes.
+// SafeSAC's beta in budget mode. Plain form: lambda <- max(0, lambda + lr e); PID form
+// (Stooke et al. 2020): lambda = max(0, kp e + I + kd max(0, Jc - Jc_prev) / d'), I <- max(0, I + ki e),
+// with e = (Jc - d) / d', d' = max(d, 1), and Jc the mean cost of the last `window` training episodes
+// of the learning policy (warm-up episodes of random actions are not reported).
 #include <deque>
 #include <iosfwd>
 #include <string>

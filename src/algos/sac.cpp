@@ -67,7 +67,6 @@ Sac::Sac(const SacConfig& cfg, const EnvSpec& spec, uint64_t seed)
       temperature_(cfg.init_alpha, -cfg.target_entropy_scale * spec.act_dim, cfg.learn_alpha, cfg.alpha_adam),
       batch_(spec.obs_dim, spec.act_dim, cfg.batch_size) {
   const int b = cfg.batch_size, d = spec.obs_dim, a = spec.act_dim;
-  next_action_.resize(a, b);
   next_log_prob_.resize(1, b);
   xa_.resize(d + a, b);
   xa_next_.resize(d + a, b);
@@ -80,8 +79,15 @@ Sac::Sac(const SacConfig& cfg, const EnvSpec& spec, uint64_t seed)
 }
 
 void Sac::stack(const nn::Matrix& obs, const nn::Matrix& act, nn::Matrix& dst) {
-  dst.topRows(obs.rows()) = obs;
-  dst.bottomRows(act.rows()) = act;
+  // Column by column (the row blocks are a few floats tall: too short for Eigen's block copies).
+  const Eigen::Index d = obs.rows(), a = act.rows();
+  const float* o = obs.data();
+  const float* x = act.data();
+  float* out = dst.data();
+  for (Eigen::Index j = 0; j < dst.cols(); ++j) {
+    for (Eigen::Index i = 0; i < d; ++i) out[j * (d + a) + i] = o[j * d + i];
+    for (Eigen::Index i = 0; i < a; ++i) out[j * (d + a) + d + i] = x[j * a + i];
+  }
 }
 
 void Sac::act(nn::ConstMatrixRef obs, nn::MatrixRef action, bool deterministic) {
@@ -107,9 +113,8 @@ void Sac::sample_batch(const ReplayBuffer& replay) {
 
 void Sac::sample_next_actions() {
   actor_.sample(batch_.next_obs, rng_);
-  next_action_ = actor_.action();
   next_log_prob_ = actor_.log_prob();
-  stack(batch_.next_obs, next_action_, xa_next_);
+  stack(batch_.next_obs, actor_.action(), xa_next_);  // a' goes straight into [x'; a']
 }
 
 void Sac::update_critics() {

@@ -38,6 +38,8 @@ class Sac : public Agent {
   void write_metrics(MetricsRow& row, const ReplayBuffer& replay) override;
   void save(std::ostream& out) const override;
   void load(std::istream& in) override;
+  void save_epoch_state(std::ostream& out) const override;  // defined in algos/epoch_state.cpp
+  void load_epoch_state(std::istream& in) override;
 
   const GaussianActor& actor() const { return actor_; }
 
@@ -68,7 +70,7 @@ class Sac : public Agent {
   Temperature temperature_;
 
   Batch batch_;
-  nn::Matrix next_action_, next_log_prob_;  // a' and log pi(a'|x'), A x B and 1 x B
+  nn::Matrix next_log_prob_;                 // log pi(a'|x'), 1 x B (a' itself lives in xa_next_)
   nn::Matrix xa_, xa_next_, xa_pi_;          // (D + A) x B
   nn::Matrix target_q_, y_, q_pi_, grad_action_, grad_log_prob_;
 

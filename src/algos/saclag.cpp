@@ -9,20 +9,14 @@ namespace ss {
 
 void add_saclag_keys(Schema& s) {
   add_sac_keys(s);
-  s.int_list("algo.cost_critic_hidden", {128, 128}, 1, 4096, "cost critic hidden layer sizes");
-  s.real("algo.cost_critic_lr", 3e-4, 0.0, 1.0, "cost critic Adam learning rate");
   s.real("algo.cost_gamma", 0.99, 0.0, 1.0, "discount of the cost critics");
-  add_multiplier_keys(s, "lambda", 0.0, 0.01);
+  add_multiplier_keys(s, "lambda", 0.0, 0.05);
 }
 
 SacLagConfig saclag_config_from(const Config& cfg, const EnvSpec& spec) {
   SacLagConfig c;
   c.sac = sac_config_from(cfg);
-  const auto hidden = cfg.get_int_list("algo.cost_critic_hidden");
-  c.cost_critic.hidden.assign(hidden.begin(), hidden.end());
-  c.cost_critic.activation = c.sac.critic.activation;
-  c.cost_critic.adam = c.sac.critic.adam;
-  c.cost_critic.adam.lr = static_cast<float>(cfg.get_real("algo.cost_critic_lr"));
+  c.cost_critic = c.sac.critic;  // same architecture and optimiser as the reward critics
   c.cost_gamma = cfg.get_real("algo.cost_gamma");
   c.lambda = multiplier_config_from(cfg, "lambda", spec.budget);
   return c;

@@ -26,6 +26,8 @@ class SacLag final : public Sac {
   void write_metrics(MetricsRow& row, const ReplayBuffer& replay) override;
   void save(std::ostream& out) const override;
   void load(std::istream& in) override;
+  void save_epoch_state(std::ostream& out) const override;  // defined in algos/epoch_state.cpp
+  void load_epoch_state(std::istream& in) override;
 
  private:
   // yc = c + gamma_c (1 - terminated) max_j Qc_targ_j(x', a').

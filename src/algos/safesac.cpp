@@ -23,8 +23,6 @@ void add_safesac_keys(Schema& s) {
   s.integer("algo.retrain_every", 0, 0, 1e12, "retrain the classifier from scratch every n updates (0: never)");
   s.integer("algo.retrain_steps", 2000, 1, 1e9, "gradient steps of each retrain from scratch");
   s.real("algo.kappa", 1.0, 0.0, 1e6, "exp_cost model: log P(safe) = -kappa * cost");
-  s.int_list("algo.safety_critic_hidden", {128, 128}, 1, 4096, "safety critic hidden layer sizes");
-  s.real("algo.safety_critic_lr", 3e-4, 0.0, 1.0, "safety critic Adam learning rate");
   s.real("algo.safety_discount", 0.99, 0.0, 1.0, "discount gamma_s of the safety critics");
   s.real("algo.safety_tau", 0.005, 0.0, 1.0, "Polyak rate of the target safety critics");
   s.real("algo.p_min", 1e-3, 1e-12, 1.0, "P(safe) is clipped to [p_min, 1] before the log");
@@ -53,11 +51,7 @@ SafeSacConfig safesac_config_from(const Config& cfg, const EnvSpec& spec) {
   c.retrain_every = cfg.get_int("algo.retrain_every");
   c.retrain_steps = static_cast<int>(cfg.get_int("algo.retrain_steps"));
   c.kappa = cfg.get_real("algo.kappa");
-  const auto sc_hidden = cfg.get_int_list("algo.safety_critic_hidden");
-  c.safety_critic.hidden.assign(sc_hidden.begin(), sc_hidden.end());
-  c.safety_critic.activation = c.sac.critic.activation;
-  c.safety_critic.adam = c.sac.critic.adam;
-  c.safety_critic.adam.lr = static_cast<float>(cfg.get_real("algo.safety_critic_lr"));
+  c.safety_critic = c.sac.critic;  // same architecture and optimiser as the reward critics
   c.safety_discount = cfg.get_real("algo.safety_discount");
   c.safety_tau = cfg.get_real("algo.safety_tau");
   c.p_min = cfg.get_real("algo.p_min");

@@ -42,6 +42,8 @@ class SafeSac final : public Sac {
   void write_metrics(MetricsRow& row, const ReplayBuffer& replay) override;
   void save(std::ostream& out) const override;
   void load(std::istream& in) override;
+  void save_epoch_state(std::ostream& out) const override;  // defined in algos/epoch_state.cpp
+  void load_epoch_state(std::istream& in) override;
 
   double beta() const;
 

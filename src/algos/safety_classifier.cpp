@@ -138,6 +138,19 @@ ClassificationMetrics SafetyClassifier::evaluate_holdout(const ReplayBuffer& rep
   return classification_metrics(unsafe_scores, safe_scores, prior);
 }
 
+ClassificationMetrics SafetyClassifier::evaluate_all_holdout(const ReplayBuffer& replay) {
+  std::vector<int64_t> unsafe_slots, safe_slots;
+  for (int64_t s = 0; s < replay.size(); ++s)
+    if (is_holdout(replay.episode_at(s))) (replay.cost_at(s) > 0 ? unsafe_slots : safe_slots).push_back(s);
+  const float shift = prior_shift(replay);
+  std::vector<float> unsafe_scores, safe_scores;
+  score(replay, unsafe_slots, shift, unsafe_scores);
+  score(replay, safe_slots, shift, safe_scores);
+  const double prior = static_cast<double>(unsafe_slots.size()) /
+                       static_cast<double>(std::max<size_t>(1, unsafe_slots.size() + safe_slots.size()));
+  return classification_metrics(unsafe_scores, safe_scores, prior);
+}
+
 void SafetyClassifier::save(std::ostream& out) const {
   nn::save(out, params_);
   nn::save(out, adam_);

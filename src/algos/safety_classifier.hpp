@@ -47,6 +47,8 @@ class SafetyClassifier {
 
   // Held-out quality on up to `per_class` transitions of each class from held-out episodes.
   ClassificationMetrics evaluate_holdout(const ReplayBuffer& replay, Rng& rng, int per_class);
+  // Held-out quality on every transition of the held-out episodes (offline studies).
+  ClassificationMetrics evaluate_all_holdout(const ReplayBuffer& replay);
 
   double last_loss() const { return last_loss_; }
   const nn::MlpParams& params() const { return params_; }

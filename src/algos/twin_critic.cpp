@@ -28,10 +28,11 @@ TwinCritic::TwinCritic(int obs_dim, int act_dim, const CriticConfig& cfg, int ba
     grad_[k] = nn::MlpParams(shape);
     adam_[k] = nn::Adam(shape, cfg.adam);
     ws_[k] = nn::MlpWorkspace(shape, batch);
-    target_ws_[k] = nn::MlpWorkspace(shape, batch);
     dout_[k].resize(1, batch);
-    grad_in_[k].resize(obs_dim + act_dim, batch);
+    selected_[k].resize(batch);
+    grad_sel_[k].resize(act_dim, batch);
   }
+  ones_.setOnes(1, batch);
 }
 
 void TwinCritic::combine(const nn::Matrix& a, const nn::Matrix& b, nn::Matrix& out) const {
@@ -42,23 +43,35 @@ void TwinCritic::combine(const nn::Matrix& a, const nn::Matrix& b, nn::Matrix& o
 }
 
 void TwinCritic::target_value(nn::ConstMatrixRef xa, nn::Matrix& out) {
-  const nn::Matrix& t1 = nn::forward(target_[0], target_ws_[0], xa);
-  const nn::Matrix& t2 = nn::forward(target_[1], target_ws_[1], xa);
+  const nn::Matrix& t1 = nn::forward(target_[0], ws_[0], xa);
+  const nn::Matrix& t2 = nn::forward(target_[1], ws_[1], xa);
   combine(t1, t2, out);
 }
 
 bool TwinCritic::update(nn::ConstMatrixRef xa, nn::ConstMatrixRef y) {
-  const float inv_b = 1.0f / static_cast<float>(y.cols());
+  const Eigen::Index B = y.cols();
+  const float inv_b = 1.0f / static_cast<float>(B);
+  const float two_inv_b = 2.0f * inv_b;
   double loss = 0.0, mean = 0.0;
   for (int k = 0; k < 2; ++k) {
     const nn::Matrix& q = nn::forward(q_[k], ws_[k], xa);
-    dout_[k] = (q - y) * (2.0f * inv_b);
-    loss += static_cast<double>((q - y).squaredNorm()) * inv_b;
-    mean += static_cast<double>(q.sum()) * inv_b * 0.5;
+    // Loss mean_j (q_j - y_j)^2 and its gradient 2 (q_j - y_j) / B in one pass.
+    double sq = 0.0, sum = 0.0;
+    float* d = dout_[k].data();
+    for (Eigen::Index j = 0; j < B; ++j) {
+      const float r = q(0, j) - y(0, j);
+      d[j] = r * two_inv_b;
+      sq += static_cast<double>(r) * r;
+      sum += q(0, j);
+    }
+    loss += sq / static_cast<double>(B);
+    mean += sum / static_cast<double>(B) * 0.5;
     nn::backward(q_[k], ws_[k], dout_[k], &grad_[k], nullptr);
   }
-  if (!nn::all_finite(grad_[0]) || !nn::all_finite(grad_[1])) return false;
-  for (int k = 0; k < 2; ++k) adam_[k].step(q_[k], grad_[k]);
+  const nn::GradStats s0 = nn::grad_stats(grad_[0]), s1 = nn::grad_stats(grad_[1]);
+  if (!s0.finite || !s1.finite) return false;
+  adam_[0].step(q_[0], grad_[0], s0.norm);
+  adam_[1].step(q_[1], grad_[1], s1.norm);
   last_loss_ = loss * 0.5;  // mean over the two critics
   last_mean_ = mean;
   return true;
@@ -68,16 +81,20 @@ void TwinCritic::value_and_action_grad(nn::ConstMatrixRef xa, nn::Matrix& value,
   const nn::Matrix& q1 = nn::forward(q_[0], ws_[0], xa);
   const nn::Matrix& q2 = nn::forward(q_[1], ws_[1], xa);
   combine(q1, q2, value);
-  // The gradient of min/max flows only into the critic that was selected for each sample.
+  // The gradient of min/max flows only into the critic that was selected for each sample (d value/dQ = 1
+  // there, 0 for the other critic): each critic backpropagates just its selected samples, and only to the
+  // action rows of its input [x; a].
   const bool take_min = pessimism_ == Pessimism::min;
+  int count[2] = {0, 0};
   for (int j = 0; j < q1.cols(); ++j) {
     const bool first = take_min ? q1(0, j) <= q2(0, j) : q1(0, j) >= q2(0, j);
-    dout_[0](0, j) = first ? 1.0f : 0.0f;
-    dout_[1](0, j) = first ? 0.0f : 1.0f;
+    const int k = first ? 0 : 1;
+    selected_[k][count[k]++] = j;
   }
-  nn::backward(q_[0], ws_[0], dout_[0], nullptr, &grad_in_[0]);
-  nn::backward(q_[1], ws_[1], dout_[1], nullptr, &grad_in_[1]);
-  grad_action = grad_in_[0].bottomRows(act_dim_) + grad_in_[1].bottomRows(act_dim_);
+  for (int k = 0; k < 2; ++k) {
+    nn::backward_input(q_[k], ws_[k], ones_, selected_[k].data(), count[k], obs_dim_, grad_sel_[k].data(), act_dim_);
+    for (int c = 0; c < count[k]; ++c) grad_action.col(selected_[k][c]) = grad_sel_[k].col(c);
+  }
 }
 
 void TwinCritic::update_targets(float tau) {

@@ -46,8 +46,15 @@ class TwinCritic {
   Pessimism pessimism_;
   nn::MlpParams q_[2], target_[2], grad_[2];
   nn::Adam adam_[2];
-  nn::MlpWorkspace ws_[2], target_ws_[2];
-  nn::Matrix dout_[2], grad_in_[2];
+  // One workspace per critic, shared by its online and target network: every call consumes the
+  // activations it computes before returning (target_value() only needs the outputs), so the target
+  // passes need no activations of their own (half the memory traffic of separate workspaces).
+  nn::MlpWorkspace ws_[2];
+  nn::Matrix dout_[2];
+  // value_and_action_grad: the samples for which critic k is the pessimistic one, d value/dQ_k = 1 for
+  // them, and dQ_k/da of those samples (compact, A x count).
+  std::vector<int> selected_[2];
+  nn::Matrix ones_, grad_sel_[2];
   double last_loss_ = 0.0, last_mean_ = 0.0;
 };
 

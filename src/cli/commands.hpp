@@ -6,5 +6,12 @@ namespace ss::cli {
 
 void add_train_command(CLI::App& app);
 void add_envs_command(CLI::App& app);
+void add_render_command(CLI::App& app);
+void add_classifier_study_command(CLI::App& app);
+void add_sweep_command(CLI::App& app);
+void add_report_command(CLI::App& app);
+void add_bench_command(CLI::App& app);
+void add_eval_command(CLI::App& app);
+void add_export_command(CLI::App& app);
 
 }  // namespace ss::cli

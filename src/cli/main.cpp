@@ -9,6 +9,13 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   ss::cli::add_train_command(app);
   ss::cli::add_envs_command(app);
+  ss::cli::add_render_command(app);
+  ss::cli::add_classifier_study_command(app);
+  ss::cli::add_sweep_command(app);
+  ss::cli::add_report_command(app);
+  ss::cli::add_bench_command(app);
+  ss::cli::add_eval_command(app);
+  ss::cli::add_export_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -7,8 +7,8 @@
 namespace ss::cli {
 
 namespace {
-constexpr const char* kDefaultAlgo = "sac";
-constexpr const char* kDefaultEnv = "pendulum";
+constexpr const char* kDefaultAlgo = "safesac";
+constexpr const char* kDefaultEnv = "pendulum_safe";
 }  // namespace
 
 Config resolve_run_config(const std::vector<std::string>& overrides, const std::string& config_file) {

@@ -2,6 +2,7 @@
 // The one environment interface. An environment's immutable description (EnvSpec) is separate from
 // its mutable episode state (whatever the implementation keeps between reset and step).
 #include <cstdint>
+#include <iosfwd>
 #include <memory>
 #include <string>
 
@@ -37,6 +38,11 @@ class Env {
   // MuJoCo worlds expose their model and data for rendering; others return null.
   virtual const mjModel_* mj_model() const { return nullptr; }
   virtual mjData_* mj_data() const { return nullptr; }
+  // The complete mid-episode state (everything a later step depends on), for checkpoints: after
+  // load_state the environment continues bit for bit as the saved one would have. load_state
+  // throws std::runtime_error on a short or mismatched stream. The defaults refuse.
+  virtual void save_state(std::ostream& out) const;
+  virtual void load_state(std::istream& in);
 };
 
 }  // namespace ss

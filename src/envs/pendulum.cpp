@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "core/rng.hpp"
+#include "envs/env_state.hpp"
+#include "io/binary_io.hpp"
 
 namespace ss {
 namespace {
@@ -65,6 +67,25 @@ StepResult Pendulum::step(const float* action, float* obs) {
   return r;
 }
 
+void Pendulum::save_state(std::ostream& out) const {
+  write_env_tag(out, spec_.name);
+  write_pod(out, theta_);
+  write_pod(out, theta_dot_);
+  write_pod(out, steps_);
+}
+
+void Pendulum::load_state(std::istream& in) {
+  check_env_tag(in, spec_.name);
+  double theta = 0.0, theta_dot = 0.0;
+  int steps = 0;
+  read_pod(in, theta);
+  read_pod(in, theta_dot);
+  read_pod(in, steps);
+  theta_ = theta;
+  theta_dot_ = theta_dot;
+  steps_ = steps;
+}
+
 void Pendulum::observe(float* obs) const {
   obs[0] = static_cast<float>(std::cos(theta_));
   obs[1] = static_cast<float>(std::sin(theta_));
@@ -77,7 +98,7 @@ void pendulum_safe_schema(Schema& s) {
   s.real("env.sector_lo", 0.4, -3.14159, 3.14159,
          "forbidden sector start: angle from upright in radians, counter-clockwise positive");
   s.real("env.sector_hi", 1.4, -3.14159, 3.14159, "forbidden sector end (radians, >= sector_lo)");
-  s.real("env.budget", 5.0, 0.0, 1e9, "limit on episodic cost (episodes are 200 steps)");
+  s.real("env.budget", 1.0, 0.0, 1e9, "limit on episodic cost (episodes are 200 steps)");
 }
 
 std::unique_ptr<Env> make_pendulum(const Config& cfg, bool safe) {

@@ -23,6 +23,8 @@ class Pendulum final : public Env {
   const EnvSpec& spec() const override { return spec_; }
   void reset(uint64_t seed, float* obs) override;
   StepResult step(const float* action, float* obs) override;
+  void save_state(std::ostream& out) const override;
+  void load_state(std::istream& in) override;
 
   // Test access to the episode state.
   double theta() const { return theta_; }

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <ctime>
 #include <fcntl.h>
+#include <sstream>
 #include <stdexcept>
 #include <unistd.h>
 
@@ -71,6 +72,55 @@ RunDir::RunDir(fs::path dir, const Config& cfg, bool overwrite) : dir_(std::move
 }
 
 namespace {
+// The first `n` lines of `path` (each with its newline); throws if it has fewer complete lines.
+std::string first_lines(const fs::path& path, int64_t n) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in && n > 0) throw std::runtime_error(fmt::format("cannot read {}", path.string()));
+  std::string kept, line;
+  for (int64_t i = 0; i < n; ++i) {
+    if (!std::getline(in, line) || in.eof())
+      throw std::runtime_error(fmt::format("{} holds fewer rows than the checkpoint ({}): cannot resume",
+                                           path.string(), n));
+    kept += line + '\n';
+  }
+  return kept;
+}
+}  // namespace
+
+RunDir::RunDir(fs::path dir, int64_t keep_rows) : dir_(std::move(dir)) {
+  const std::string csv = first_lines(dir_ / "metrics.csv", keep_rows > 0 ? keep_rows + 1 : 0);
+  const std::string jsonl = first_lines(dir_ / "metrics.jsonl", keep_rows);
+  write_file_atomic(dir_ / "metrics.csv", csv);
+  write_file_atomic(dir_ / "metrics.jsonl", jsonl);
+  if (keep_rows > 0) {
+    std::string header = csv.substr(0, csv.find('\n'));
+    size_t start = 0;
+    while (true) {
+      const size_t comma = header.find(',', start);
+      columns_.push_back(header.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+  }
+  csv_.open(dir_ / "metrics.csv", std::ios::app);
+  jsonl_.open(dir_ / "metrics.jsonl", std::ios::app);
+  if (!csv_ || !jsonl_) throw std::runtime_error(fmt::format("cannot write metrics in {}", dir_.string()));
+  remove_event_files(dir_);
+  if (keep_rows > 0) {
+    tfevents_.open(dir_);
+    std::istringstream lines(jsonl);
+    std::string line;
+    while (std::getline(lines, line)) {
+      const nlohmann::json j = nlohmann::json::parse(line);
+      std::vector<std::pair<std::string, double>> scalars;
+      for (const auto& [k, v] : j.items())
+        if (k != "env_steps" && v.is_number()) scalars.emplace_back(k, v.get<double>());
+      tfevents_.write_scalars(static_cast<int64_t>(j.value("env_steps", 0.0)), scalars);
+    }
+  }
+}
+
+namespace {
 std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{:.10g}", v) : std::string(""); }
 }  // namespace
 
@@ -98,6 +148,17 @@ void RunDir::append_metrics(const MetricsRow& row) {
   jsonl_ << j.dump() << '\n';
   jsonl_.flush();
   if (!csv_ || !jsonl_) throw std::runtime_error(fmt::format("cannot write metrics in {} (disk full?)", dir_.string()));
+
+  if (!tfevents_.is_open()) {
+    // This RunDir owns the directory now: event files left by an overwritten run would be merged
+    // into this run by TensorBoard.
+    remove_event_files(dir_);
+    tfevents_.open(dir_);
+  }
+  std::vector<std::pair<std::string, double>> scalars;
+  for (const auto& kv : row.values())
+    if (kv.first != "env_steps" && std::isfinite(kv.second)) scalars.push_back(kv);
+  tfevents_.write_scalars(static_cast<int64_t>(row.get("env_steps", 0.0)), scalars);
 }
 
 void RunDir::write_summary(const nlohmann::json& summary) {

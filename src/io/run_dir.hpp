@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/config.hpp"
+#include "io/tfevents.hpp"
 #include "rl/metrics.hpp"
 
 namespace ss {
@@ -24,6 +25,10 @@ class RunDir {
   // Creates `dir` (refusing one that holds a run unless `overwrite`), checks it is writable,
   // writes config.yaml. Throws std::runtime_error naming the path on failure.
   RunDir(std::filesystem::path dir, const Config& cfg, bool overwrite);
+  // Reopens the run in `dir` to continue it (resume): keeps its first `keep_rows` metrics rows,
+  // dropping any written after the checkpoint being resumed, appends after them, and rewrites the
+  // TensorBoard events from the kept rows. Throws if the files hold fewer rows.
+  RunDir(std::filesystem::path dir, int64_t keep_rows);
 
   const std::filesystem::path& path() const { return dir_; }
   void append_metrics(const MetricsRow& row);
@@ -33,6 +38,7 @@ class RunDir {
   std::filesystem::path dir_;
   std::ofstream csv_, jsonl_;
   std::vector<std::string> columns_;
+  TfEventsWriter tfevents_;  // the same rows for TensorBoard, step = env_steps
 };
 
 // Writes `text` to `path` atomically (temporary file, fsync, rename). Throws on failure.

@@ -1,5 +1,9 @@
 #include "nn/adam.hpp"
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -13,16 +17,23 @@ namespace ss::nn {
 Adam::Adam(const MlpShape& shape, AdamConfig cfg) : config(cfg), t(0), m(shape), v(shape) {}
 
 float Adam::step(MlpParams& params, MlpParams& grads) {
+  if (grads.size() != params.size())
+    throw std::invalid_argument("Adam::step: params (" + std::to_string(params.size()) + ") and grads (" +
+                                std::to_string(grads.size()) + ") differ in size");
+  return step(params, grads, global_norm(grads));
+}
+
+float Adam::step(MlpParams& params, MlpParams& grads, float norm) {
   const size_t n = params.size();
   if (grads.size() != n || m.size() != n || v.size() != n)
     throw std::invalid_argument("Adam::step: params (" + std::to_string(n) + "), grads (" +
                                 std::to_string(grads.size()) + ") and moments (" + std::to_string(m.size()) +
                                 ") differ in size");
-  const float norm = global_norm(grads);
+  // torch.nn.utils.clip_grad_norm_: coef = max_norm / (norm + 1e-6), applied (to grads, in place) when < 1.
+  float coef = 1.0f;
   if (config.grad_clip_norm > 0.0f) {
-    // torch.nn.utils.clip_grad_norm_: coef = max_norm / (norm + 1e-6), applied when < 1.
-    const float coef = config.grad_clip_norm / (norm + 1e-6f);
-    if (coef < 1.0f) scale(grads, coef);
+    const float c = config.grad_clip_norm / (norm + 1e-6f);
+    if (c < 1.0f) coef = c;
   }
   ++t;
   const double bc1 = 1.0 - std::pow(static_cast<double>(config.beta1), static_cast<double>(t));
@@ -31,16 +42,37 @@ float Adam::step(MlpParams& params, MlpParams& grads) {
   const float inv_sqrt_bc2 = static_cast<float>(1.0 / std::sqrt(bc2));
   const float b1 = config.beta1, b2 = config.beta2, c1 = 1.0f - b1, c2 = 1.0f - b2, eps = config.eps;
 
-  // Three Eigen passes per L1-sized chunk, so each chunk is read from memory once (a plain fused scalar
-  // loop would not vectorise: sqrtf may set errno).
-  constexpr size_t kChunk = 2048;
-  for (size_t i0 = 0; i0 < n; i0 += kChunk) {
-    const Eigen::Index len = static_cast<Eigen::Index>(std::min(kChunk, n - i0));
-    Eigen::Map<Eigen::ArrayXf> p(params.data() + i0, len), mm(m.data() + i0, len), vv(v.data() + i0, len);
-    Eigen::Map<const Eigen::ArrayXf> g(grads.data() + i0, len);
-    mm = b1 * mm + c1 * g;
-    vv = b2 * vv + c2 * g.square();
-    p -= step_size * mm / (vv.sqrt() * inv_sqrt_bc2 + eps);
+  // One fused pass: each of p, g, m, v is read (and written) once.
+  float* __restrict p = params.data();
+  float* __restrict g = grads.data();
+  float* __restrict mm = m.data();
+  float* __restrict vv = v.data();
+  size_t i = 0;
+#if defined(__AVX512F__)
+  const __m512 vb1 = _mm512_set1_ps(b1), vb2 = _mm512_set1_ps(b2), vc1 = _mm512_set1_ps(c1),
+               vc2 = _mm512_set1_ps(c2), vstep = _mm512_set1_ps(step_size), vinv = _mm512_set1_ps(inv_sqrt_bc2),
+               veps = _mm512_set1_ps(eps), vcoef = _mm512_set1_ps(coef);
+  for (; i + 16 <= n; i += 16) {
+    __m512 gi = _mm512_loadu_ps(g + i);
+    if (coef != 1.0f) {
+      gi = _mm512_mul_ps(gi, vcoef);
+      _mm512_storeu_ps(g + i, gi);
+    }
+    const __m512 mi = _mm512_add_ps(_mm512_mul_ps(vb1, _mm512_loadu_ps(mm + i)), _mm512_mul_ps(vc1, gi));
+    const __m512 vi =
+        _mm512_add_ps(_mm512_mul_ps(vb2, _mm512_loadu_ps(vv + i)), _mm512_mul_ps(vc2, _mm512_mul_ps(gi, gi)));
+    _mm512_storeu_ps(mm + i, mi);
+    _mm512_storeu_ps(vv + i, vi);
+    const __m512 den = _mm512_add_ps(_mm512_mul_ps(_mm512_sqrt_ps(vi), vinv), veps);
+    _mm512_storeu_ps(p + i, _mm512_sub_ps(_mm512_loadu_ps(p + i), _mm512_div_ps(_mm512_mul_ps(vstep, mi), den)));
+  }
+#endif
+  for (; i < n; ++i) {
+    float gi = g[i];
+    if (coef != 1.0f) g[i] = gi = gi * coef;
+    mm[i] = b1 * mm[i] + c1 * gi;
+    vv[i] = b2 * vv[i] + c2 * (gi * gi);
+    p[i] -= step_size * mm[i] / (std::sqrt(vv[i]) * inv_sqrt_bc2 + eps);
   }
   return norm;
 }

@@ -26,6 +26,8 @@ class Adam {
   //   p -= lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps).
   // Returns the global norm before clipping. Never allocates.
   float step(MlpParams& params, MlpParams& grads);
+  // The same step with the global norm of `grads` already known (from grad_stats()): one pass over memory.
+  float step(MlpParams& params, MlpParams& grads, float norm);
 
   AdamConfig config;
   int64_t t = 0;

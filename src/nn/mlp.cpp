@@ -6,6 +6,8 @@
 
 #include "nn/mlp.hpp"
 
+#include "nn/gemm_kernel.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -74,32 +76,22 @@ void GemmScratch::reserve(Index m, Index n, Index k) {
   blocking_sizes(m, n, k, kc, mc, nc);
   if (kc * mc > block_a_.size()) block_a_.resize(kc * mc);
   if (kc * nc > block_b_.size()) block_b_.resize(kc * nc);
+  Index d = 0;
+  for (int ta = 0; ta < 2; ++ta)
+    for (int tb = 0; tb < 2; ++tb) d = std::max(d, detail::direct_scratch_floats(ta, tb, m, n, k));
+  if (d > direct_.size()) direct_.resize(d);
 }
 
-void gemm(bool trans_a, bool trans_b, Index m, Index n, Index k, float alpha, const float* a, Index lda,
-          const float* b, Index ldb, float beta, float* c, Index ldc, GemmScratch& scratch) {
-  if (m <= 0 || n <= 0) return;
-  StridedMap cm(c, m, n, Eigen::OuterStride<>(ldc));
-  if (beta == 0.0f)
-    cm.setZero();
-  else if (beta != 1.0f)
-    cm *= beta;
-  if (k <= 0 || alpha == 0.0f) return;
+float* GemmScratch::direct(Index floats) {
+  if (floats > direct_.size()) direct_.resize(floats);
+  return direct_.data();
+}
 
-  if (n == 1 && !trans_b) {
-    // Matrix-vector product: Eigen's GEMV needs no packing and does not allocate for unit-stride vectors.
-    Eigen::Map<Vector> y(c, m);
-    Eigen::Map<const Vector> x(b, k);
-    if (!trans_a) {
-      ConstStridedMap am(a, m, k, Eigen::OuterStride<>(lda));
-      y.noalias() += alpha * am * x;
-    } else {
-      ConstStridedMap am(a, k, m, Eigen::OuterStride<>(lda));
-      y.noalias() += alpha * am.transpose() * x;
-    }
-    return;
-  }
+namespace {
 
+// Eigen's blocked kernel (the fallback for shapes the direct kernel does not take).
+void gemm_eigen(bool trans_a, bool trans_b, Index m, Index n, Index k, float alpha, const float* a, Index lda,
+                const float* b, Index ldb, float* c, Index ldc, GemmScratch& scratch) {
   Index kc, mc, nc;
   blocking_sizes(m, n, k, kc, mc, nc);
   if (kc * mc > scratch.capacity_a() || kc * nc > scratch.capacity_b()) scratch.reserve(m, n, k);
@@ -113,6 +105,61 @@ void gemm(bool trans_a, bool trans_b, Index m, Index n, Index k, float alpha, co
     gemm_run<Eigen::RowMajor, Eigen::ColMajor>(m, n, k, a, lda, b, ldb, c, ldc, alpha, blocking);
   else
     gemm_run<Eigen::RowMajor, Eigen::RowMajor>(m, n, k, a, lda, b, ldb, c, ldc, alpha, blocking);
+}
+
+// The direct kernel with an epilogue, if it takes this product (n > 1: matrix-vector products stay on
+// Eigen's GEMV). Returns false if the caller must fall back to gemm() and a separate pass.
+bool gemm_fused(bool trans_a, bool trans_b, Index m, Index n, Index k, const float* a, Index lda, const float* b,
+                Index ldb, float* c, Index ldc, const detail::Epilogue& epi, GemmScratch& scratch) {
+  if (n <= 1 || !detail::direct_supports(trans_a, trans_b, m, n, k)) return false;
+  float* s = scratch.direct(detail::direct_scratch_floats(trans_a, trans_b, m, n, k));
+  detail::gemm_direct(trans_a, trans_b, m, n, k, 1.0f, a, lda, b, ldb, 0.0f, c, ldc, epi, s);
+  return true;
+}
+
+}  // namespace
+
+void gemm(bool trans_a, bool trans_b, Index m, Index n, Index k, float alpha, const float* a, Index lda,
+          const float* b, Index ldb, float beta, float* c, Index ldc, GemmScratch& scratch) {
+  if (m <= 0 || n <= 0) return;
+  StridedMap cm(c, m, n, Eigen::OuterStride<>(ldc));
+  if (k <= 0 || alpha == 0.0f) {
+    if (beta == 0.0f)
+      cm.setZero();
+    else if (beta != 1.0f)
+      cm *= beta;
+    return;
+  }
+
+  if (n == 1 && !trans_b) {
+    // Matrix-vector product: Eigen's GEMV needs no packing and does not allocate for unit-stride vectors.
+    if (beta == 0.0f)
+      cm.setZero();
+    else if (beta != 1.0f)
+      cm *= beta;
+    Eigen::Map<Vector> y(c, m);
+    Eigen::Map<const Vector> x(b, k);
+    if (!trans_a) {
+      ConstStridedMap am(a, m, k, Eigen::OuterStride<>(lda));
+      y.noalias() += alpha * am * x;
+    } else {
+      ConstStridedMap am(a, k, m, Eigen::OuterStride<>(lda));
+      y.noalias() += alpha * am.transpose() * x;
+    }
+    return;
+  }
+
+  if (detail::direct_supports(trans_a, trans_b, m, n, k) && (beta == 0.0f || beta == 1.0f)) {
+    float* s = scratch.direct(detail::direct_scratch_floats(trans_a, trans_b, m, n, k));
+    detail::gemm_direct(trans_a, trans_b, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, detail::Epilogue{}, s);
+    return;
+  }
+
+  if (beta == 0.0f)
+    cm.setZero();
+  else if (beta != 1.0f)
+    cm *= beta;
+  gemm_eigen(trans_a, trans_b, m, n, k, alpha, a, lda, b, ldb, c, ldc, scratch);
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -343,27 +390,75 @@ const Matrix& forward(const MlpParams& params, MlpWorkspace& ws, ConstMatrixRef 
   Index ldx = ws.input_stride_;
   for (int l = 0; l < L; ++l) {
     const Index in = s.sizes[l], out = s.sizes[l + 1];
-    Matrix& pre = ws.pre_[l];
-    // pre = b (broadcast over columns), then pre += W x.
+    const Activation act = l + 1 == L ? s.output : s.hidden;
+    float* p = ws.pre_[l].data();
+    float* q = ws.post_[l].data();
     const float* b = params.bias(l).data();
-    float* p = pre.data();
-    for (Index j = 0; j < B; ++j) std::memcpy(p + j * out, b, sizeof(float) * out);
-    gemm(false, false, out, B, in, 1.0f, params.weight(l).data(), out, x, ldx, 1.0f, p, out, ws.gemm_);
-    activate(l + 1 == L ? s.output : s.hidden, p, ws.post_[l].data(), out * B);
-    x = ws.post_[l].data();
+    // pre = W x + b and, for relu/identity, post = act(pre), in the product's store.
+    detail::Epilogue epi;
+    epi.kind = detail::Epilogue::Kind::bias_act;
+    epi.act = act;
+    epi.bias = b;
+    epi.post = q;
+    epi.ldpost = out;
+    if (gemm_fused(false, false, out, B, in, params.weight(l).data(), out, x, ldx, p, out, epi, ws.gemm_)) {
+      if (act != Activation::relu && act != Activation::identity) activate(act, p, q, out * B);
+    } else {
+      // pre = b (broadcast over columns), then pre += W x.
+      for (Index j = 0; j < B; ++j) std::memcpy(p + j * out, b, sizeof(float) * out);
+      gemm(false, false, out, B, in, 1.0f, params.weight(l).data(), out, x, ldx, 1.0f, p, out, ws.gemm_);
+      activate(act, p, q, out * B);
+    }
+    x = q;
     ldx = out;
   }
   return ws.post_.back();
 }
+
+namespace {
+
+// d(:, j) = W^T delta(:, j) .* act'(post(:, cols[j])) for j < n, and db += row sums of d (db zeroed here).
+// W is out x in; d is in x n (ld in), post has leading dimension in.
+void hidden_delta(const float* w, Index out, Index in, const float* delta, Index n, Activation act, const float* post,
+                  const int* cols, float* d, float* db, GemmScratch& scratch) {
+  if (db) std::fill(db, db + in, 0.0f);
+  detail::Epilogue epi;
+  epi.kind = detail::Epilogue::Kind::act_grad;
+  epi.act = act;
+  epi.post = const_cast<float*>(post);
+  epi.ldpost = in;
+  epi.cols = cols;
+  epi.db = db;
+  if (gemm_fused(true, false, in, n, out, w, out, delta, out, d, in, epi, scratch)) return;
+  gemm(true, false, in, n, out, 1.0f, w, out, delta, out, 0.0f, d, in, scratch);
+  if (!cols) {
+    act_grad(act, nullptr, in, post, d, db, in, n);
+    return;
+  }
+  for (Index j = 0; j < n; ++j) {  // sub-batch: one column at a time against its own post column
+    act_grad(act, nullptr, in, post + static_cast<Index>(cols[j]) * in, d + j * in, nullptr, in, 1);
+    if (db)
+      for (Index i = 0; i < in; ++i) db[i] += d[j * in + i];
+  }
+}
+
+void check_backward_args(const MlpShape& s, const MlpWorkspace& ws, Index out_rows, Index out_cols, const char* what) {
+  const int L = s.num_layers();
+  if (L <= 0 || static_cast<int>(ws.pre_.size()) != L || ws.post_.back().rows() != s.output_size())
+    throw std::invalid_argument(std::string(what) + ": workspace does not match the network shape");
+  if (ws.input_ == nullptr) throw std::logic_error(std::string(what) + ": no forward() on this workspace");
+  if (out_rows != s.output_size() || out_cols != ws.batch_)
+    throw std::invalid_argument(std::string(what) + ": grad_output must be output_size x batch");
+}
+
+}  // namespace
 
 void backward(const MlpParams& params, MlpWorkspace& ws, ConstMatrixRef grad_output, MlpParams* grads,
               Matrix* grad_input) {
   const MlpShape& s = params.shape();
   const int L = s.num_layers();
   const Index B = ws.batch_;
-  if (ws.input_ == nullptr) throw std::logic_error("mlp backward: no forward() on this workspace");
-  if (grad_output.rows() != s.output_size() || grad_output.cols() != B)
-    throw std::invalid_argument("mlp backward: grad_output must be output_size x batch");
+  check_backward_args(s, ws, grad_output.rows(), grad_output.cols(), "mlp backward");
   if (grads && (grads->size() != params.size() || !(grads->shape() == s)))
     throw std::invalid_argument("mlp backward: grads shape does not match params");
   if (grad_input && (grad_input->rows() != s.input_size() || grad_input->cols() != B))
@@ -385,15 +480,52 @@ void backward(const MlpParams& params, MlpWorkspace& ws, ConstMatrixRef grad_out
       gemm(false, true, out, in, B, 1.0f, delta, out, x, ldx, 0.0f, grads->weight(l).data(), out, ws.gemm_);
     if (l > 0) {
       // delta_{l-1} = (W^T delta) .* act'(post_{l-1}); bias gradient fused into the same pass.
-      float* dprev = ws.delta_[l - 1].data();
-      gemm(true, false, in, B, out, 1.0f, params.weight(l).data(), out, delta, out, 0.0f, dprev, in, ws.gemm_);
-      act_grad(s.hidden, nullptr, in, ws.post_[l - 1].data(), dprev, grads ? grads->bias(l - 1).data() : nullptr,
-               in, B);
+      hidden_delta(params.weight(l).data(), out, in, delta, B, s.hidden, ws.post_[l - 1].data(), nullptr,
+                   ws.delta_[l - 1].data(), grads ? grads->bias(l - 1).data() : nullptr, ws.gemm_);
     } else if (grad_input) {
       gemm(true, false, in, B, out, 1.0f, params.weight(0).data(), out, delta, out, 0.0f, grad_input->data(),
            grad_input->rows(), ws.gemm_);
     }
   }
+}
+
+void backward_input(const MlpParams& params, MlpWorkspace& ws, ConstMatrixRef grad_output, const int* cols, int count,
+                    int row_begin, float* grad_input, Index ld_grad_input) {
+  const MlpShape& s = params.shape();
+  const int L = s.num_layers();
+  const Index B = ws.batch_;
+  check_backward_args(s, ws, grad_output.rows(), B, "mlp backward_input");
+  if (count < 0 || count > B || grad_output.cols() < count)
+    throw std::invalid_argument("mlp backward_input: count must be in [0, batch] with grad_output out x count");
+  if (row_begin < 0 || row_begin >= s.input_size() || ld_grad_input < s.input_size() - row_begin)
+    throw std::invalid_argument("mlp backward_input: bad input row range or leading dimension");
+  if (count == 0) return;
+  const Index n = count;
+
+  // Output layer: delta(:, j) = grad_output(:, j) .* act'(post(:, cols[j])).
+  {
+    const Index out = s.sizes[L];
+    const float* post = ws.post_[L - 1].data();
+    float* d = ws.delta_[L - 1].data();
+    const float* g = grad_output.data();
+    const Index ldg = grad_output.outerStride();
+    if (s.output == Activation::identity) {
+      for (Index j = 0; j < n; ++j)
+        for (Index i = 0; i < out; ++i) d[j * out + i] = g[j * ldg + i];
+    } else {
+      for (Index j = 0; j < n; ++j)
+        act_grad(s.output, g + j * ldg, out, post + (cols ? cols[j] : j) * out, d + j * out, nullptr, out, 1);
+    }
+  }
+  for (int l = L - 1; l > 0; --l) {
+    const Index in = s.sizes[l], out = s.sizes[l + 1];
+    hidden_delta(params.weight(l).data(), out, in, ws.delta_[l].data(), n, s.hidden, ws.post_[l - 1].data(), cols,
+                 ws.delta_[l - 1].data(), nullptr, ws.gemm_);
+  }
+  // First layer, input rows [row_begin, in): (W^T)(row_begin:, :) delta = columns row_begin.. of W, transposed.
+  const Index in = s.sizes[0], out = s.sizes[1];
+  gemm(true, false, in - row_begin, n, out, 1.0f, params.weight(0).data() + static_cast<Index>(row_begin) * out, out,
+       ws.delta_[0].data(), out, 0.0f, grad_input, ld_grad_input, ws.gemm_);
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -419,8 +551,10 @@ void copy_params(MlpParams& target, const MlpParams& source) {
   std::copy(source.data(), source.data() + source.size(), target.data());
 }
 
-float global_norm(const MlpParams& grads) {
-  // Vectorised float sums over cache-sized chunks, accumulated in double.
+namespace {
+// Vectorised float sums over cache-sized chunks, accumulated in double. Non-finite iff an element is
+// non-finite or a float partial sum overflowed.
+double squared_sum(const MlpParams& grads) {
   constexpr Index kChunk = 4096;
   const Index n = static_cast<Index>(grads.size());
   double sum = 0.0;
@@ -428,11 +562,28 @@ float global_norm(const MlpParams& grads) {
     const Index len = std::min(kChunk, n - i);
     sum += static_cast<double>(Eigen::Map<const Eigen::VectorXf>(grads.data() + i, len).squaredNorm());
   }
-  if (!std::isfinite(sum)) {
-    // Overflow of a float partial sum (|g| > ~1e19): recompute carefully.
-    return static_cast<float>(Eigen::Map<const Eigen::VectorXf>(grads.data(), n).stableNorm());
-  }
+  return sum;
+}
+
+float careful_norm(const MlpParams& grads) {
+  // Overflow of a float partial sum (|g| > ~1e19): recompute carefully.
+  return static_cast<float>(Eigen::Map<const Eigen::VectorXf>(grads.data(), static_cast<Index>(grads.size())).stableNorm());
+}
+}  // namespace
+
+float global_norm(const MlpParams& grads) {
+  const double sum = squared_sum(grads);
+  if (!std::isfinite(sum)) return careful_norm(grads);
   return static_cast<float>(std::sqrt(sum));
+}
+
+GradStats grad_stats(const MlpParams& grads) {
+  const double sum = squared_sum(grads);
+  if (std::isfinite(sum)) return {static_cast<float>(std::sqrt(sum)), true};
+  GradStats s;
+  s.finite = all_finite(grads);
+  s.norm = careful_norm(grads);
+  return s;
 }
 
 bool all_finite(const MlpParams& p) {

@@ -14,27 +14,33 @@
 
 namespace ss::nn {
 
-// Non-allocating GEMM through Eigen's blocked kernel with caller-owned packing buffers.
+// Non-allocating single-precision GEMM. Most products run on the engine's own AVX-512 register-blocked
+// kernel (nn/gemm_kernel.hpp; about 1.5x Eigen's rate at the network shapes); matrix-vector products,
+// products with k > 4096 or both operands transposed, and builds without AVX-512 use Eigen's kernels.
 // A plain `C.noalias() += A * B` on dynamic matrices lets Eigen allocate its packing blocks on every
 // call (alloca below EIGEN_STACK_ALLOCATION_LIMIT = 128 KiB, std::malloc above, e.g. for 256x256
-// layers). GemmScratch holds those blocks; reserve() sizes them for the largest product it will see,
-// after which gemm() never allocates.
+// layers). GemmScratch holds those blocks and the kernel's transposition buffer; reserve() sizes them
+// for the largest product it will see, after which gemm() never allocates.
 class GemmScratch {
  public:
-  // Grow the buffers (if needed) so that an m x n x k product needs no allocation.
+  // Grow the buffers (if needed) so that an m x n x k product (any transposition) needs no allocation.
   void reserve(Eigen::Index m, Eigen::Index n, Eigen::Index k);
   Eigen::Index capacity_a() const { return block_a_.size(); }
   Eigen::Index capacity_b() const { return block_b_.size(); }
   float* block_a() { return block_a_.data(); }
   float* block_b() { return block_b_.data(); }
+  // At least `floats` floats for the direct kernel (grows, i.e. allocates, only if not reserved).
+  float* direct(Eigen::Index floats);
 
  private:
-  Vector block_a_, block_b_;  // Eigen-aligned
+  Vector block_a_, block_b_, direct_;  // Eigen-aligned
 };
 
 // C = alpha * op(A) * op(B) + beta * C with beta in {0, 1}; op(X) = X or X^T. All column-major with
 // leading dimensions lda/ldb/ldc; C is m x n, op(A) is m x k, op(B) is k x n. If `scratch` is too small
-// for this product it is grown (allocation); reserve it beforehand to avoid that.
+// for this product it is grown (allocation); reserve it beforehand to avoid that. Each element of C is
+// computed the same way wherever it lies in C, so results do not depend on n or on the thread count
+// (see nn/parallel.hpp).
 void gemm(bool trans_a, bool trans_b, Eigen::Index m, Eigen::Index n, Eigen::Index k, float alpha,
           const float* a, Eigen::Index lda, const float* b, Eigen::Index ldb, float beta, float* c,
           Eigen::Index ldc, GemmScratch& scratch);
@@ -80,7 +86,9 @@ class MlpParams {
 
  private:
   MlpShape shape_;
-  std::vector<float> buffer_;
+  // 64-byte aligned so that every layer's alignment, and with it Eigen's vectorised summation
+  // order, is the same in every process: same seed, same numbers.
+  std::vector<float, Eigen::aligned_allocator<float>> buffer_;
   std::vector<size_t> weight_offset_, bias_offset_;
 };
 
@@ -118,11 +126,28 @@ const Matrix& forward(const MlpParams& params, MlpWorkspace& ws, ConstMatrixRef 
 void backward(const MlpParams& params, MlpWorkspace& ws, ConstMatrixRef grad_output,
               MlpParams* grads, Matrix* grad_input);
 
+// Input gradient only, for a subset of the samples of the last forward() on `ws` and a range of input rows:
+// for the `count` samples cols[0..count) (batch indices; null means 0..count-1), writes
+// dL/d(input rows [row_begin, in)) into grad_input ((in - row_begin) x count, column-major, leading
+// dimension ld_grad_input), given dL/d(output) of those samples (grad_output: out x count, its column j
+// belonging to sample cols[j]). No parameter gradients, no allocation. For samples whose output gradient
+// is zero (e.g. the critic not selected by min(Q1, Q2)) and inputs that are not needed (the state rows of
+// [x; a] for dQ/da) this skips the work a full backward() would spend on them.
+void backward_input(const MlpParams& params, MlpWorkspace& ws, ConstMatrixRef grad_output, const int* cols,
+                    int count, int row_begin, float* grad_input, Eigen::Index ld_grad_input);
+
 // target <- (1 - tau) * target + tau * source. Shapes must match.
 void polyak_update(MlpParams& target, const MlpParams& source, float tau);
 void copy_params(MlpParams& target, const MlpParams& source);
 
 float global_norm(const MlpParams& grads);
+// global_norm() and all_finite() of a gradient in one pass (the second pass only when the squared sum
+// overflows a float).
+struct GradStats {
+  float norm = 0.0f;
+  bool finite = true;
+};
+GradStats grad_stats(const MlpParams& grads);
 bool all_finite(const MlpParams& p);
 void scale(MlpParams& p, float factor);
 

@@ -34,6 +34,8 @@ SquashedGaussianWork::SquashedGaussianWork(int act_dim, int batch) {
   u.setZero(act_dim, batch);
   action.setZero(act_dim, batch);
   log_prob.setZero(1, batch);
+  tanh_raw.setZero(act_dim, batch);
+  term.setZero(act_dim, batch);
 }
 
 void sample_noise(SquashedGaussianWork& work, Rng& rng) {
@@ -47,22 +49,38 @@ void sample(const SquashedGaussianConfig& cfg, ConstMatrixRef head_out, Squashed
   const float half = 0.5f * (cfg.log_std_max - cfg.log_std_min);
   const float mid = cfg.log_std_min + half;
 
-  work.mean = head_out.topRows(A);
+  // Split the head into contiguous A x B arrays, then run every elementwise step as one vectorised pass
+  // over A * B floats (a 2A-row head is too short for Eigen to vectorise down its columns).
+  const Index n = A * B;
+  const float* h = head_out.data();
+  const Index ldh = head_out.outerStride();
+  float* mean = work.mean.data();
+  float* raw = work.tanh_raw.data();  // raw first, tanh(raw) in place below
+  for (Index j = 0; j < B; ++j)
+    for (Index i = 0; i < A; ++i) {
+      mean[j * A + i] = h[j * ldh + i];
+      raw[j * A + i] = h[j * ldh + A + i];
+    }
+  using Arr = Eigen::Map<Eigen::ArrayXf>;
+  Arr t(raw, n), m(mean, n), ls(work.log_std.data(), n), sd(work.std.data(), n), e(work.eps.data(), n),
+      u(work.u.data(), n), a(work.action.data(), n), term(work.term.data(), n);
+  t = t.tanh();
   // log_std = min + (max - min) * (tanh(raw) + 1) / 2 = mid + half * tanh(raw)
-  work.log_std.array() = mid + half * head_out.bottomRows(A).array().tanh();
-  work.std.array() = work.log_std.array().exp();
-  work.u.array() = work.mean.array() + work.std.array() * work.eps.array();
-  work.action.array() = work.u.array().tanh();
-
+  ls = mid + half * t;
+  sd = ls.exp();
+  u = m + sd * e;
+  a = u.tanh();
   // log N(u; mean, std) = -eps^2/2 - log_std - log(2 pi)/2 since (u - mean)/std = eps exactly, and
   // log(1 - tanh(u)^2) = 2 (log 2 - u - softplus(-2u)), softplus(x) = max(x, 0) + log1p(exp(-|x|)).
-  const auto u = work.u.array();
-  const auto softplus_m2u = (-2.0f * u).max(0.0f) + (-2.0f * u.abs()).exp().log1p();
-  work.log_prob.array() =
-      (-0.5f * work.eps.array().square() - work.log_std.array() - 2.0f * (kLog2 - u - softplus_m2u))
-          .colwise()
-          .sum() -
-      static_cast<float>(A) * kHalfLog2Pi;
+  term = -0.5f * e.square() - ls - 2.0f * (kLog2 - u - ((-2.0f * u).max(0.0f) + (-2.0f * u.abs()).exp().log1p()));
+  float* lp = work.log_prob.data();
+  const float* tp = work.term.data();
+  const float c = static_cast<float>(A) * kHalfLog2Pi;
+  for (Index j = 0; j < B; ++j) {
+    float sum = 0.0f;
+    for (Index i = 0; i < A; ++i) sum += tp[j * A + i];
+    lp[j] = sum - c;
+  }
 }
 
 void mean_action(ConstMatrixRef head_out, MatrixRef action) {
@@ -83,15 +101,28 @@ void backward(const SquashedGaussianConfig& cfg, ConstMatrixRef head_out, const 
     throw std::invalid_argument("squashed gaussian backward: grad_head must be 2A x B");
   const float half = 0.5f * (cfg.log_std_max - cfg.log_std_min);
 
-  const auto a = work.action.array();
-  const auto glp = grad_log_prob.row(0).array();  // 1 x B, broadcast down the rows
   // dL/du = dL/da (1 - a^2) + dL/dlogp * d(-log(1 - tanh(u)^2))/du = ... + dL/dlogp * 2 tanh(u).
   // mean enters only through u (the Gaussian term is a function of eps alone): dL/dmean = dL/du.
-  auto gmean = grad_head.topRows(A);
-  gmean.array() = grad_action.array() * (1.0f - a.square()) + (2.0f * a).rowwise() * glp;
   // dL/dlog_std = dL/du * std * eps - dL/dlogp;  dlog_std/draw = half * (1 - tanh(raw)^2).
-  grad_head.bottomRows(A).array() = ((gmean.array() * work.std.array() * work.eps.array()).rowwise() - glp) * half *
-                                    (1.0f - head_out.bottomRows(A).array().tanh().square());
+  const float* a = work.action.data();
+  const float* sd = work.std.data();
+  const float* e = work.eps.data();
+  const float* t = work.tanh_raw.data();
+  const float* glp = grad_log_prob.data();
+  const Index ldglp = grad_log_prob.outerStride();
+  const float* ga = grad_action.data();
+  const Index ldga = grad_action.outerStride();
+  float* gh = grad_head.data();
+  const Index ldgh = grad_head.outerStride();
+  for (Index j = 0; j < B; ++j) {
+    const float gl = glp[j * ldglp];
+    for (Index i = 0; i < A; ++i) {
+      const Index k = j * A + i;
+      const float gmean = ga[j * ldga + i] * (1.0f - a[k] * a[k]) + (2.0f * a[k]) * gl;
+      gh[j * ldgh + i] = gmean;
+      gh[j * ldgh + A + i] = ((gmean * sd[k] * e[k]) - gl) * half * (1.0f - t[k] * t[k]);
+    }
+  }
 }
 
 }  // namespace ss::nn

@@ -18,6 +18,8 @@ struct SquashedGaussianWork {
   SquashedGaussianWork(int act_dim, int batch);
   Matrix mean, log_std, std, eps, u, action;
   Matrix log_prob;  // 1 x B
+  Matrix tanh_raw;  // tanh of the log-std head (for backward)
+  Matrix term;      // per-element log-density terms (scratch)
 };
 
 // a = tanh(mean + std * eps) with eps supplied in work.eps (A x B, standard normal);

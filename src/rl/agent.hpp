@@ -23,6 +23,10 @@ class Agent {
   // Complete learner state (networks, optimisers, temperatures, multipliers, RNG).
   virtual void save(std::ostream& out) const = 0;
   virtual void load(std::istream& in) = 0;
+  // The epoch's metric accumulators (not part of save/load, hence not of agent.bin); checkpoints
+  // store them so that a resumed run reports exactly the metrics of an uninterrupted one.
+  virtual void save_epoch_state(std::ostream& out) const {}
+  virtual void load_epoch_state(std::istream& in) {}
 };
 
 }  // namespace ss

@@ -5,6 +5,7 @@
 #include <istream>
 #include <ostream>
 #include <stdexcept>
+#include <type_traits>
 
 namespace ss {
 
@@ -16,18 +17,18 @@ ReplayBuffer::ReplayBuffer(int obs_dim, int act_dim, int64_t capacity)
     : obs_dim_(obs_dim), act_dim_(act_dim), capacity_(capacity),
       obs_(static_cast<size_t>(obs_dim * capacity)), act_(static_cast<size_t>(act_dim * capacity)),
       next_obs_(static_cast<size_t>(obs_dim * capacity)), reward_(capacity), cost_(capacity),
-      terminated_(capacity), truncated_(capacity), episode_(capacity), unsafe_pos_(capacity, -1) {
+      terminated_(capacity), truncated_(capacity), episode_(capacity), unsafe_pos_(capacity) {
   if (capacity <= 0) throw std::invalid_argument("replay buffer capacity must be positive");
 }
 
 void ReplayBuffer::forget_unsafe(int64_t slot) {
-  const int64_t pos = unsafe_pos_[slot];
+  const int64_t pos = unsafe_pos_[slot] - 1;
   if (pos < 0) return;
   const int64_t last = unsafe_.back();
   unsafe_[pos] = last;
-  unsafe_pos_[last] = pos;
+  unsafe_pos_[last] = pos + 1;
   unsafe_.pop_back();
-  unsafe_pos_[slot] = -1;
+  unsafe_pos_[slot] = 0;
 }
 
 void ReplayBuffer::add(const float* obs, const float* act, double reward, double cost,
@@ -43,17 +44,24 @@ void ReplayBuffer::add(const float* obs, const float* act, double reward, double
   truncated_[slot] = truncated;
   episode_[slot] = episode_id;
   if (cost > 0.0) {
-    unsafe_pos_[slot] = static_cast<int64_t>(unsafe_.size());
+    unsafe_pos_[slot] = static_cast<int64_t>(unsafe_.size()) + 1;
     unsafe_.push_back(slot);
   }
   next_ = (next_ + 1) % capacity_;
   size_ = std::min(size_ + 1, capacity_);
 }
 
+namespace {
+// A few floats: an inline (vectorised for long rows) copy instead of a memcpy call per field.
+inline void copy_floats(float* __restrict dst, const float* __restrict src, int n) {
+  Eigen::Map<Eigen::VectorXf>(dst, n) = Eigen::Map<const Eigen::VectorXf>(src, n);
+}
+}  // namespace
+
 void ReplayBuffer::copy_column(int64_t slot, Batch& out, int j) const {
-  std::memcpy(out.obs.col(j).data(), &obs_[slot * obs_dim_], sizeof(float) * obs_dim_);
-  std::memcpy(out.act.col(j).data(), &act_[slot * act_dim_], sizeof(float) * act_dim_);
-  std::memcpy(out.next_obs.col(j).data(), &next_obs_[slot * obs_dim_], sizeof(float) * obs_dim_);
+  copy_floats(out.obs.data() + static_cast<int64_t>(j) * obs_dim_, &obs_[slot * obs_dim_], obs_dim_);
+  copy_floats(out.act.data() + static_cast<int64_t>(j) * act_dim_, &act_[slot * act_dim_], act_dim_);
+  copy_floats(out.next_obs.data() + static_cast<int64_t>(j) * obs_dim_, &next_obs_[slot * obs_dim_], obs_dim_);
   out.reward(0, j) = reward_[slot];
   out.cost(0, j) = cost_[slot];
   out.terminated(0, j) = terminated_[slot] ? 1.0f : 0.0f;
@@ -69,12 +77,14 @@ void ReplayBuffer::gather(const int64_t* indices, Batch& out) const {
 }
 
 namespace {
-template <class T>
-void write_vec(std::ostream& out, const std::vector<T>& v, size_t n) {
+template <class V>
+void write_vec(std::ostream& out, const V& v, size_t n) {
+  using T = std::remove_cv_t<std::remove_pointer_t<decltype(v.data())>>;
   out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(sizeof(T) * n));
 }
-template <class T>
-void read_vec(std::istream& in, std::vector<T>& v, size_t n) {
+template <class V>
+void read_vec(std::istream& in, V& v, size_t n) {
+  using T = std::remove_pointer_t<decltype(v.data())>;
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(sizeof(T) * n));
   if (!in) throw std::runtime_error("replay buffer: truncated data");
 }
@@ -127,7 +137,7 @@ void ReplayBuffer::load(std::istream& in) {
   for (int64_t i = 0; i < nu; ++i) {
     const int64_t slot = tmp.unsafe_[i];
     if (slot < 0 || slot >= tmp.size_) throw std::runtime_error("replay buffer: corrupt unsafe index");
-    tmp.unsafe_pos_[slot] = i;
+    tmp.unsafe_pos_[slot] = i + 1;
   }
   *this = std::move(tmp);
 }

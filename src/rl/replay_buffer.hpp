@@ -4,7 +4,10 @@
 // classifier can draw class-balanced batches, and each transition's episode id, so that held-out
 // evaluation can be split by episode rather than by shuffled transition.
 #include <cstdint>
+#include <cstdlib>
 #include <iosfwd>
+#include <new>
+#include <utility>
 #include <vector>
 
 #include "core/rng.hpp"
@@ -19,6 +22,35 @@ struct Batch {
   int size() const { return static_cast<int>(reward.cols()); }
   nn::Matrix obs, act, next_obs;           // D x B, A x B, D x B
   nn::Matrix reward, cost, terminated;     // 1 x B (terminated is 0/1)
+};
+
+// A fixed-size array of a trivial type, zero-initialised by calloc: a large capacity costs address space
+// but no page is touched (faulted in, zeroed) before a transition is stored in it.
+template <class T>
+class ZeroedArray {
+ public:
+  ZeroedArray() = default;
+  explicit ZeroedArray(size_t n) : n_(n), p_(n ? static_cast<T*>(std::calloc(n, sizeof(T))) : nullptr) {
+    if (n && !p_) throw std::bad_alloc();
+  }
+  ZeroedArray(ZeroedArray&& o) noexcept : n_(std::exchange(o.n_, 0)), p_(std::exchange(o.p_, nullptr)) {}
+  ZeroedArray& operator=(ZeroedArray&& o) noexcept {
+    std::swap(n_, o.n_);
+    std::swap(p_, o.p_);
+    return *this;
+  }
+  ZeroedArray(const ZeroedArray&) = delete;
+  ZeroedArray& operator=(const ZeroedArray&) = delete;
+  ~ZeroedArray() { std::free(p_); }
+  T* data() { return p_; }
+  const T* data() const { return p_; }
+  size_t size() const { return n_; }
+  T& operator[](size_t i) { return p_[i]; }
+  const T& operator[](size_t i) const { return p_[i]; }
+
+ private:
+  size_t n_ = 0;
+  T* p_ = nullptr;
 };
 
 class ReplayBuffer {
@@ -53,11 +85,11 @@ class ReplayBuffer {
 
   int obs_dim_, act_dim_;
   int64_t capacity_, size_ = 0, next_ = 0;
-  std::vector<float> obs_, act_, next_obs_, reward_, cost_;
-  std::vector<uint8_t> terminated_, truncated_;
-  std::vector<int64_t> episode_;
-  std::vector<int64_t> unsafe_;      // slots with cost > 0
-  std::vector<int64_t> unsafe_pos_;  // slot -> position in unsafe_, or -1
+  ZeroedArray<float> obs_, act_, next_obs_, reward_, cost_;
+  ZeroedArray<uint8_t> terminated_, truncated_;
+  ZeroedArray<int64_t> episode_;
+  std::vector<int64_t> unsafe_;       // slots with cost > 0
+  ZeroedArray<int64_t> unsafe_pos_;   // slot -> 1 + position in unsafe_, or 0
 };
 
 }  // namespace ss

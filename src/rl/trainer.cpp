@@ -23,6 +23,8 @@ void add_trainer_keys(Schema& s) {
   s.integer("train.eval_episodes", 5, 1, 10000, "episodes per evaluation, mean action");
   s.integer("train.replay_size", 1000000, 1, 1e9, "replay buffer capacity (transitions)");
   s.string("train.progress", "auto", {"auto", "live", "plain", "off"}, "progress display");
+  s.integer("train.checkpoint_every", 50000, 0, 1e12,
+            "env steps between checkpoints (0: only at the end); one is always written at the end");
 }
 
 TrainerConfig trainer_config_from(const Config& cfg) {
@@ -37,6 +39,7 @@ TrainerConfig trainer_config_from(const Config& cfg) {
   t.replay_size = cfg.get_int("train.replay_size");
   t.seed = static_cast<uint64_t>(cfg.get_int("seed"));
   t.progress = cfg.get_string("train.progress");
+  t.checkpoint_every = cfg.has("train.checkpoint_every") ? cfg.get_int("train.checkpoint_every") : 50000;
   return t;
 }
 
@@ -95,28 +98,40 @@ EvalResult evaluate(Agent& agent, const EnvFactory& make_env, int episodes, uint
   return e;
 }
 
-TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& agent, const MetricsSink& sink) {
-  const auto t0 = std::chrono::steady_clock::now();
+TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& agent, const MetricsSink& sink,
+                  const TrainHooks& hooks) {
+  auto t0 = std::chrono::steady_clock::now();
   std::vector<std::unique_ptr<Env>> envs;
   for (int i = 0; i < cfg.num_envs; ++i) envs.push_back(make_env());
   VecEnv vec(std::move(envs), derive_seed(cfg.seed, kTrainEnvs));
   const EnvSpec spec = vec.spec();
   ReplayBuffer replay(spec.obs_dim, spec.act_dim, cfg.replay_size);
-  Rng warmup_rng(derive_seed(cfg.seed, kWarmup));
-  Progress progress(Progress::parse_mode(cfg.progress), cfg.total_steps);
+  const int64_t checkpoint_every = cfg.checkpoint_every > 0 ? cfg.checkpoint_every : INT64_MAX;
 
   nn::Matrix action(spec.act_dim, cfg.num_envs);
   std::vector<EpisodeEnd> ended;
   vec.reset_all();
 
-  int64_t steps = 0, next_eval = cfg.eval_every;
-  double total_cost = 0.0;
-  int64_t total_episodes = 0;
-  MeanAccumulator epoch_return, epoch_cost, epoch_feasible;
-  double epoch_step_cost = 0.0;
-  int64_t epoch_steps = 0;
+  // The loop's state lives in one struct so that a checkpoint can capture it (and resume restore it).
+  TrainerState st;
+  st.next_eval = cfg.eval_every;
+  st.next_checkpoint = checkpoint_every;
+  st.warmup_rng = Rng(derive_seed(cfg.seed, kWarmup));
+  if (hooks.restore) {
+    hooks.restore(st, agent, replay, vec);
+    t0 -= std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(st.wall_seconds));
+    while (st.next_checkpoint <= st.steps) st.next_checkpoint += checkpoint_every;
+  }
+  Progress progress(Progress::parse_mode(cfg.progress), cfg.total_steps);
+  Rng& warmup_rng = st.warmup_rng;
+  int64_t &steps = st.steps, &next_eval = st.next_eval;
+  double& total_cost = st.total_cost;
+  int64_t& total_episodes = st.total_episodes;
+  MeanAccumulator &epoch_return = st.epoch_return, &epoch_cost = st.epoch_cost, &epoch_feasible = st.epoch_feasible;
+  double& epoch_step_cost = st.epoch_step_cost;
+  int64_t& epoch_steps = st.epoch_steps;
   auto epoch_start = std::chrono::steady_clock::now();
-  double last_return = NAN, last_cost = NAN;
+  double &last_return = st.last_return, &last_cost = st.last_cost;
   TrainResult result;
 
   while (steps < cfg.total_steps) {
@@ -140,7 +155,9 @@ TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& a
       epoch_feasible.add(e.episode_cost <= spec.budget ? 1.0 : 0.0);
       last_return = e.episode_return;
       last_cost = e.episode_cost;
-      agent.on_episode_end(e.episode_return, e.episode_cost);
+      // Episodes begun under random warm-up actions say nothing about the policy's cost.
+      const int64_t episode_start = steps - static_cast<int64_t>(e.length) * cfg.num_envs;
+      if (episode_start >= cfg.warmup_steps) agent.on_episode_end(e.episode_return, e.episode_cost);
     }
 
     if (replay.size() >= cfg.update_after) {
@@ -170,9 +187,10 @@ TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& a
       row.set("train/nonfinite_env_events", static_cast<double>(vec.nonfinite_events()));
       agent.write_metrics(row, replay);
       sink(row);
+      ++st.metrics_rows;
       progress.epoch(steps, ev.mean_return, ev.mean_cost);
-      result.eval_return = ev.mean_return;
-      result.eval_cost = ev.mean_cost;
+      st.eval_return = ev.mean_return;
+      st.eval_cost = ev.mean_cost;
       epoch_return.reset();
       epoch_cost.reset();
       epoch_feasible.reset();
@@ -180,8 +198,21 @@ TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& a
       epoch_steps = 0;
       epoch_start = std::chrono::steady_clock::now();
     }
+
+    const bool stop = hooks.stop && *hooks.stop != 0;
+    if (hooks.checkpoint && (steps >= st.next_checkpoint || steps >= cfg.total_steps || stop)) {
+      while (st.next_checkpoint <= steps) st.next_checkpoint += checkpoint_every;
+      st.wall_seconds = seconds_since(t0);
+      hooks.checkpoint(TrainSnapshot{st, agent, replay, vec});
+    }
+    if (stop) {
+      result.interrupted = true;
+      break;
+    }
   }
   progress.finish();
+  result.eval_return = st.eval_return;
+  result.eval_cost = st.eval_cost;
   result.env_steps = steps;
   result.wall_seconds = seconds_since(t0);
   result.train_cost_rate = steps > 0 ? total_cost / static_cast<double>(steps) : 0.0;

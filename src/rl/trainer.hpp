@@ -1,6 +1,7 @@
 #pragma once
 // The training loop: random-action warm-up, environment steps into the replay buffer, gradient
 // updates after a prefill, periodic evaluation with the mean action, one metrics row per epoch.
+#include <csignal>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -9,7 +10,9 @@
 #include "envs/env.hpp"
 #include "io/config.hpp"
 #include "rl/agent.hpp"
+#include "core/rng.hpp"
 #include "rl/metrics.hpp"
+#include "rl/replay_buffer.hpp"
 
 namespace ss {
 
@@ -24,6 +27,7 @@ struct TrainerConfig {
   int64_t replay_size = 1000000;
   uint64_t seed = 0;
   std::string progress = "auto";
+  int64_t checkpoint_every = 50000;  // env steps between checkpoints (0: only at the end / on a stop)
 };
 
 void add_trainer_keys(Schema& s);
@@ -36,6 +40,43 @@ struct TrainResult {
   double eval_cost = 0.0;
   double train_cost_rate = 0.0;
   int64_t train_episodes = 0;
+  bool interrupted = false;  // stopped early by TrainHooks::stop (after a checkpoint)
+};
+
+class VecEnv;
+
+// Everything the training loop carries from one step to the next besides the agent, the replay
+// buffer and the environments: a checkpoint stores it (io/checkpoint.hpp).
+struct TrainerState {
+  int64_t steps = 0, next_eval = 0, next_checkpoint = 0;
+  double total_cost = 0.0;
+  int64_t total_episodes = 0;
+  MeanAccumulator epoch_return, epoch_cost, epoch_feasible;
+  double epoch_step_cost = 0.0;
+  int64_t epoch_steps = 0;
+  double last_return = NAN, last_cost = NAN;
+  double eval_return = 0.0, eval_cost = 0.0;  // of the latest evaluation
+  int64_t metrics_rows = 0;                   // rows given to the sink so far
+  double wall_seconds = 0.0;                  // at the checkpoint (wall time continues from it)
+  Rng warmup_rng;
+};
+
+// The live objects of a run, as handed to a checkpoint writer.
+struct TrainSnapshot {
+  const TrainerState& state;
+  const Agent& agent;
+  const ReplayBuffer& replay;
+  const VecEnv& envs;
+};
+
+struct TrainHooks {
+  // Called every cfg.checkpoint_every env steps (after that step's metrics row), at the end, and
+  // when stopping early. An exception thrown here ends training (the previous checkpoint stays).
+  std::function<void(const TrainSnapshot&)> checkpoint;
+  // Called once before the first step to overwrite the freshly initialised state (resume).
+  std::function<void(TrainerState&, Agent&, ReplayBuffer&, VecEnv&)> restore;
+  // When *stop becomes non-zero (e.g. set by a signal handler) the loop checkpoints and returns.
+  const volatile std::sig_atomic_t* stop = nullptr;
 };
 
 using EnvFactory = std::function<std::unique_ptr<Env>()>;
@@ -49,6 +90,7 @@ struct EvalResult {
 // Runs `episodes` episodes with the agent's mean action on fresh environments seeded by `seed`.
 EvalResult evaluate(Agent& agent, const EnvFactory& make_env, int episodes, uint64_t seed);
 
-TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& agent, const MetricsSink& sink);
+TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& agent, const MetricsSink& sink,
+                  const TrainHooks& hooks = {});
 
 }  // namespace ss

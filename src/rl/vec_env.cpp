@@ -1,10 +1,12 @@
 #include "rl/vec_env.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
 #include "core/rng.hpp"
+#include "io/binary_io.hpp"
 
 namespace ss {
 
@@ -72,6 +74,61 @@ double VecEnv::step(const nn::Matrix& action, ReplayBuffer* replay, std::vector<
     }
   }
   return cost_sum;
+}
+
+void VecEnv::save_state(std::ostream& out) const {
+  const std::array<int32_t, 2> shape = {num_envs(), spec().obs_dim};
+  write_pod(out, shape);
+  write_pod(out, seed_);
+  out.write(reinterpret_cast<const char*>(obs_.data()), static_cast<std::streamsize>(sizeof(float) * obs_.size()));
+  for (int i = 0; i < num_envs(); ++i) {
+    write_pod(out, episode_count_[i]);
+    write_pod(out, episode_id_[i]);
+    write_pod(out, ep_return_[i]);
+    write_pod(out, ep_cost_[i]);
+    write_pod(out, ep_length_[i]);
+  }
+  write_pod(out, next_episode_id_);
+  write_pod(out, nonfinite_events_);
+  for (const auto& env : envs_) env->save_state(out);
+}
+
+void VecEnv::load_state(std::istream& in) {
+  std::array<int32_t, 2> shape{};
+  read_pod(in, shape);
+  if (shape[0] != num_envs() || shape[1] != spec().obs_dim)
+    throw std::runtime_error("environments: checkpoint has " + std::to_string(shape[0]) + " envs with obs_dim " +
+                             std::to_string(shape[1]) + ", expected " + std::to_string(num_envs()) + " with " +
+                             std::to_string(spec().obs_dim));
+  uint64_t seed = 0;
+  read_pod(in, seed);
+  if (seed != seed_) throw std::runtime_error("environments: checkpoint was made with another seed");
+  nn::Matrix obs(obs_.rows(), obs_.cols());
+  in.read(reinterpret_cast<char*>(obs.data()), static_cast<std::streamsize>(sizeof(float) * obs.size()));
+  if (!in) throw std::runtime_error("environments: truncated data");
+  const int n = num_envs();
+  std::vector<int64_t> count(n), id(n);
+  std::vector<double> ret(n), cost(n);
+  std::vector<int> len(n);
+  for (int i = 0; i < n; ++i) {
+    read_pod(in, count[i]);
+    read_pod(in, id[i]);
+    read_pod(in, ret[i]);
+    read_pod(in, cost[i]);
+    read_pod(in, len[i]);
+  }
+  int64_t next_id = 0, nonfinite = 0;
+  read_pod(in, next_id);
+  read_pod(in, nonfinite);
+  for (auto& env : envs_) env->load_state(in);
+  obs_ = obs;
+  episode_count_ = count;
+  episode_id_ = id;
+  ep_return_ = ret;
+  ep_cost_ = cost;
+  ep_length_ = len;
+  next_episode_id_ = next_id;
+  nonfinite_events_ = nonfinite;
 }
 
 }  // namespace ss

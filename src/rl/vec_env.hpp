@@ -2,6 +2,7 @@
 // Runs N environments in lockstep with auto-reset. Episode k of environment i is seeded with
 // derive_seed(seed, i, k), so one seed decides every episode regardless of timing.
 #include <cstdint>
+#include <iosfwd>
 #include <memory>
 #include <vector>
 
@@ -36,6 +37,11 @@ class VecEnv {
 
   int64_t episodes_started() const { return next_episode_id_; }
   int64_t nonfinite_events() const { return nonfinite_events_; }
+
+  // Everything above plus each environment's mid-episode state (Env::save_state), for checkpoints.
+  // load_state throws on a mismatch; a failed load may leave environments changed.
+  void save_state(std::ostream& out) const;
+  void load_state(std::istream& in);
 
  private:
   void reset_env(int i);

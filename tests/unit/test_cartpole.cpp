@@ -170,7 +170,9 @@ TEST(Cartpole, SafeCostFiresExactlyPastTheBound) {
       const double x = env.cart_position();
       EXPECT_EQ(r.cost, std::abs(x) >= bound ? 1.0 : 0.0) << "x = " << x;
       (r.cost > 0 ? ones : zeros) += 1;
-      if (ones == 0) EXPECT_LT(std::abs(x), bound);
+      if (ones == 0) {
+        EXPECT_LT(std::abs(x), bound);
+      }
     }
     EXPECT_GT(zeros, 0);
     EXPECT_GT(ones, 0);  // the constant push does carry the cart past the bound

@@ -81,3 +81,16 @@ TEST(Cli, HelpListsKeysWithDefaults) {
   EXPECT_NE(r.output.find("algo.batch_size"), std::string::npos);
   EXPECT_NE(r.output.find("algo.safety_discount"), std::string::npos);
 }
+
+TEST(Cli, RenderWritesAnMp4WithOneFramePerStep) {
+  const fs::path out = temp_dir("render") / "v.mp4";
+  const auto r = run_command(safesac() + "render env=point_goal1 policy=random --steps 100 --width 320 --height 240 --out " +
+                             out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto probe = run_command("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+                                 "stream=nb_read_frames,width,height -of csv=p=0 " + out.string());
+  EXPECT_NE(probe.output.find("320,240,100"), std::string::npos) << probe.output;
+  const auto bad = run_command(safesac() + "render env=pendulum --steps 5 --out " + out.string() + "2.mp4");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("no MuJoCo scene"), std::string::npos) << bad.output;
+}

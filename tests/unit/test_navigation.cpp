@@ -295,7 +295,9 @@ TEST(Navigation, RestingWorldsCostNothing) {
       env.reset(seed, obs);
       for (int t = 0; t < 100; ++t) {
         const StepResult r = env.step(stay, obs);
-        if (env.count(Obstacle::gremlin) == 0) ASSERT_EQ(r.cost, 0.0) << p.name << " step " << t;
+        if (env.count(Obstacle::gremlin) == 0) {
+          ASSERT_EQ(r.cost, 0.0) << p.name << " step " << t;
+        }
       }
     }
   }

@@ -34,7 +34,7 @@ void fill_normal(MlpParams& p, Rng& rng, double scale) {
   for (size_t i = 0; i < p.size(); ++i) p.data()[i] = static_cast<float>(scale * rng.normal());
 }
 
-TEST(NnAdam, MatchesDoublePrecisionReference) {
+TEST(nnAdam, MatchesDoublePrecisionReference) {
   const MlpShape s = make_shape({4, 10, 3}, Activation::relu, Activation::identity);
   AdamConfig cfg;
   cfg.lr = 1e-2f;
@@ -62,7 +62,7 @@ TEST(NnAdam, MatchesDoublePrecisionReference) {
   }
 }
 
-TEST(NnAdam, FirstStepIsLrTimesSignThanksToBiasCorrection) {
+TEST(nnAdam, FirstStepIsLrTimesSignThanksToBiasCorrection) {
   const MlpShape s = make_shape({3, 5, 2}, Activation::tanh, Activation::identity);
   AdamConfig cfg;
   cfg.lr = 1e-3f;
@@ -77,7 +77,7 @@ TEST(NnAdam, FirstStepIsLrTimesSignThanksToBiasCorrection) {
   EXPECT_TRUE(std::equal(g.data(), g.data() + g.size(), g0.data()));  // no clipping configured: untouched
 }
 
-TEST(NnAdam, ClippingCapsTheGlobalNorm) {
+TEST(nnAdam, ClippingCapsTheGlobalNorm) {
   const MlpShape s = make_shape({3, 8, 2}, Activation::relu, Activation::identity);
   AdamConfig cfg;
   cfg.grad_clip_norm = 1.0f;
@@ -111,7 +111,7 @@ TEST(NnAdam, ClippingCapsTheGlobalNorm) {
   EXPECT_TRUE(std::equal(small.data(), small.data() + small.size(), small0.data()));
 }
 
-TEST(NnAdam, FitsSineWithSmallMlp) {
+TEST(nnAdam, FitsSineWithSmallMlp) {
   const MlpShape s = make_shape({1, 32, 32, 1}, Activation::tanh, Activation::identity);
   MlpParams p(s), g(s);
   Rng rng(4);
@@ -140,13 +140,13 @@ TEST(NnAdam, FitsSineWithSmallMlp) {
   EXPECT_TRUE(all_finite(p));
 }
 
-TEST(NnAdam, RejectsMismatchedSizes) {
+TEST(nnAdam, RejectsMismatchedSizes) {
   Adam opt(make_shape({3, 4, 1}, Activation::relu, Activation::identity), AdamConfig{});
   MlpParams p(make_shape({3, 5, 1}, Activation::relu, Activation::identity)), g = p;
   EXPECT_THROW(opt.step(p, g), std::invalid_argument);
 }
 
-TEST(NnScalarAdam, MinimisesQuadraticAndMatchesFormula) {
+TEST(nnScalarAdam, MinimisesQuadraticAndMatchesFormula) {
   ScalarAdam opt;
   opt.config.lr = 0.05f;
   double x = 0.0;
@@ -167,7 +167,7 @@ TEST(NnScalarAdam, MinimisesQuadraticAndMatchesFormula) {
   EXPECT_NEAR(xa, xb, 1e-12);
 }
 
-TEST(NnAdam, SaveLoadRoundTripAndResumeIsBitExact) {
+TEST(nnAdam, SaveLoadRoundTripAndResumeIsBitExact) {
   const MlpShape s = make_shape({3, 6, 2}, Activation::elu, Activation::identity);
   AdamConfig cfg;
   cfg.lr = 3e-3f;
@@ -203,7 +203,7 @@ TEST(NnAdam, SaveLoadRoundTripAndResumeIsBitExact) {
   EXPECT_EQ(empty.t, opt.t);
 }
 
-TEST(NnAdam, LoadRefusesBadInputAndLeavesStateUntouched) {
+TEST(nnAdam, LoadRefusesBadInputAndLeavesStateUntouched) {
   const MlpShape s = make_shape({3, 6, 2}, Activation::relu, Activation::identity);
   Adam src(s, AdamConfig{});
   MlpParams p(s), g(s);

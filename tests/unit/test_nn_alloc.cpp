@@ -176,7 +176,7 @@ AllocCounts count_allocations(F&& f) {
 
 void* volatile g_sink = nullptr;
 
-TEST(NnAlloc, CounterSeesOperatorNewAndMalloc) {
+TEST(nnAlloc, CounterSeesOperatorNewAndMalloc) {
   const AllocCounts c1 = count_allocations([] {
     auto* v = new std::vector<float>(1000);
     g_sink = v->data();
@@ -287,7 +287,7 @@ struct Engine {
   }
 };
 
-TEST(NnAlloc, HotPathsDoNotAllocate) {
+TEST(nnAlloc, HotPathsDoNotAllocate) {
   // Two sizes: the pendulum-like 3-dim observation with 64x64 nets at batch 100, and a 60-dim observation
   // with 256x256 nets at batch 256 (the latter's products are far past Eigen's stack-allocation limit).
   const int configs[][4] = {{3, 1, 64, 100}, {60, 8, 256, 256}};

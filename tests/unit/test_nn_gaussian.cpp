@@ -73,7 +73,7 @@ double reference_log_prob(const SquashedGaussianConfig& cfg, const Matrix& head,
   return lp;
 }
 
-TEST(NnSquashedGaussian, SampleMatchesDoublePrecision) {
+TEST(nnSquashedGaussian, SampleMatchesDoublePrecision) {
   const SquashedGaussianConfig cfg;
   const int A = 3, B = 40;
   Rng rng(1);
@@ -96,7 +96,7 @@ TEST(NnSquashedGaussian, SampleMatchesDoublePrecision) {
   }
 }
 
-TEST(NnSquashedGaussian, LogProbIsStableWhenSaturated) {
+TEST(nnSquashedGaussian, LogProbIsStableWhenSaturated) {
   // |u| large: 1 - tanh(u)^2 underflows in float (and even in double for |u| > ~19); the stable form
   // 2 (log 2 - u - softplus(-2u)) = log 4 - 2|u| - 2 log1p(exp(-2|u|)) must stay finite and exact.
   const SquashedGaussianConfig cfg;
@@ -125,7 +125,7 @@ TEST(NnSquashedGaussian, LogProbIsStableWhenSaturated) {
   }
 }
 
-TEST(NnSquashedGaussian, LogStdStaysInRangeAndMeanActionIsTanhMean) {
+TEST(nnSquashedGaussian, LogStdStaysInRangeAndMeanActionIsTanhMean) {
   SquashedGaussianConfig cfg;
   cfg.log_std_min = -4.0f;
   cfg.log_std_max = 1.0f;
@@ -152,7 +152,7 @@ TEST(NnSquashedGaussian, LogStdStaysInRangeAndMeanActionIsTanhMean) {
   EXPECT_THROW(mean_action(head, wrong), std::invalid_argument);
 }
 
-TEST(NnSquashedGaussian, NoiseIsStandardNormal) {
+TEST(nnSquashedGaussian, NoiseIsStandardNormal) {
   SquashedGaussianWork w(4, 5000);
   Rng rng(3);
   sample_noise(w, rng);
@@ -193,7 +193,7 @@ constexpr float kStep = 1e-2f;
 constexpr double kFloor = 1e-2;
 constexpr double kTol = 1e-2;
 
-TEST(NnSquashedGaussian, BackwardMatchesFiniteDifferences) {
+TEST(nnSquashedGaussian, BackwardMatchesFiniteDifferences) {
   for (int A : {1, 3, 6}) {
     GaussianProblem pr(A, 7, 10 + A);
     const Matrix g = pr.analytic();
@@ -217,7 +217,7 @@ TEST(NnSquashedGaussian, BackwardMatchesFiniteDifferences) {
             kTol);
 }
 
-TEST(NnSquashedGaussian, CheckerDetectsWrongGradients) {
+TEST(nnSquashedGaussian, CheckerDetectsWrongGradients) {
   GaussianProblem pr(3, 6, 77);
   const Matrix g = pr.analytic();
   const Matrix action = pr.w.action;  // at the unperturbed head (check_gradient re-samples)
@@ -240,7 +240,7 @@ TEST(NnSquashedGaussian, CheckerDetectsWrongGradients) {
   EXPECT_LT(check_gradient(pr.head.data(), pr.head.size(), g.data(), loss, kStep, kFloor).max_rel, kTol);
 }
 
-TEST(NnSquashedGaussian, RejectsWrongShapes) {
+TEST(nnSquashedGaussian, RejectsWrongShapes) {
   const SquashedGaussianConfig cfg;
   SquashedGaussianWork w(2, 3);
   Matrix head(4, 3), bad_head(3, 3);

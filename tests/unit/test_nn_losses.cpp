@@ -54,7 +54,7 @@ double ref_bce(double x, double y) {
 constexpr float kStep = 1e-2f;
 constexpr double kTol = 1e-2;
 
-TEST(NnLosses, BceValueAndNormalisation) {
+TEST(nnLosses, BceValueAndNormalisation) {
   Rng rng(1);
   const int B = 9;
   Matrix x = random_matrix(1, B, rng, 2.0), y = random_uniform(1, B, rng, 0.0, 1.0);
@@ -83,7 +83,7 @@ TEST(NnLosses, BceValueAndNormalisation) {
   EXPECT_NEAR(bce_with_logits(x2, y2, g2), ref2, 1e-6 * (1 + ref2));
 }
 
-TEST(NnLosses, BceIsStableForLargeLogits) {
+TEST(nnLosses, BceIsStableForLargeLogits) {
   Matrix x(1, 4), y(1, 4), g(1, 4);
   x << 100.0f, -100.0f, 100.0f, -100.0f;
   y << 1.0f, 0.0f, 0.0f, 1.0f;
@@ -97,7 +97,7 @@ TEST(NnLosses, BceIsStableForLargeLogits) {
   EXPECT_TRUE(g.allFinite());
 }
 
-TEST(NnLosses, MseValueAndNormalisation) {
+TEST(nnLosses, MseValueAndNormalisation) {
   Rng rng(2);
   const int B = 11;
   Matrix p = random_matrix(1, B, rng), t = random_matrix(1, B, rng), w = random_uniform(1, B, rng, 0, 2), g(1, B);
@@ -113,7 +113,7 @@ TEST(NnLosses, MseValueAndNormalisation) {
   for (int j = 0; j < B; ++j) EXPECT_NEAR(g(0, j), 2.0 * w(0, j) * (double(p(0, j)) - t(0, j)) / B, 1e-6);
 }
 
-TEST(NnLosses, GradientsMatchFiniteDifferences) {
+TEST(nnLosses, GradientsMatchFiniteDifferences) {
   Rng rng(3);
   const int B = 6;
   Matrix x = random_matrix(2, B, rng, 2.0), y = random_uniform(2, B, rng, 0, 1), w = random_uniform(2, B, rng, 0.1, 2);
@@ -146,7 +146,7 @@ TEST(NnLosses, GradientsMatchFiniteDifferences) {
             kTol);
 }
 
-TEST(NnLosses, RejectWrongShapes) {
+TEST(nnLosses, RejectWrongShapes) {
   Matrix a(1, 4), b(1, 3), g(1, 4), gb(1, 3);
   a.setZero();
   b.setZero();

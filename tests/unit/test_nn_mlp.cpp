@@ -141,7 +141,7 @@ MatrixD reference_forward(const MlpParams& p, const Matrix& x) {
 const Activation kAllActs[] = {Activation::identity, Activation::relu, Activation::tanh, Activation::elu};
 
 // ------------------------------------------------------------------------------------------------
-TEST(NnActivation, ParseAndName) {
+TEST(nnActivation, ParseAndName) {
   for (Activation a : kAllActs) EXPECT_EQ(parse_activation(activation_name(a)), a);
   try {
     parse_activation("sigmoid");
@@ -154,7 +154,7 @@ TEST(NnActivation, ParseAndName) {
   EXPECT_THROW(parse_activation("ReLU"), std::invalid_argument);
 }
 
-TEST(NnMlp, LayoutIsContiguousWeightsThenBias) {
+TEST(nnMlp, LayoutIsContiguousWeightsThenBias) {
   const MlpShape s = make_shape({3, 5, 4, 2}, Activation::relu, Activation::identity);
   EXPECT_EQ(s.num_params(), size_t(5 * 3 + 5 + 4 * 5 + 4 + 2 * 4 + 2));
   MlpParams p(s);
@@ -175,7 +175,7 @@ TEST(NnMlp, LayoutIsContiguousWeightsThenBias) {
   EXPECT_THROW(MlpParams(make_shape({3, 0, 1}, Activation::relu, Activation::identity)), std::invalid_argument);
 }
 
-TEST(NnMlp, InitDefaultIsUniformInFanInBound) {
+TEST(nnMlp, InitDefaultIsUniformInFanInBound) {
   const MlpShape s = make_shape({16, 64, 9}, Activation::relu, Activation::identity);
   MlpParams p(s);
   Rng rng(7);
@@ -201,7 +201,7 @@ TEST(NnMlp, InitDefaultIsUniformInFanInBound) {
 }
 
 // ------------------------------------------------------------------------------------------------
-TEST(NnGemm, MatchesEigenForAllTransposesAndSizes) {
+TEST(nnGemm, MatchesEigenForAllTransposesAndSizes) {
   Rng rng(3);
   GemmScratch scratch;  // deliberately not reserved: gemm grows it on demand
   const Index dims[][3] = {{1, 1, 1}, {5, 1, 7}, {1, 9, 4}, {17, 13, 3}, {64, 100, 4}, {300, 257, 129}, {256, 256, 256}};
@@ -230,7 +230,7 @@ TEST(NnGemm, MatchesEigenForAllTransposesAndSizes) {
 }
 
 // ------------------------------------------------------------------------------------------------
-TEST(NnMlp, ForwardMatchesDoubleReference) {
+TEST(nnMlp, ForwardMatchesDoubleReference) {
   for (Activation h : kAllActs)
     for (Activation o : {Activation::identity, Activation::tanh, Activation::relu}) {
       const MlpShape s = make_shape({6, 33, 17, 4}, h, o);
@@ -247,11 +247,13 @@ TEST(NnMlp, ForwardMatchesDoubleReference) {
       EXPECT_LT((y.cast<double>() - ref).cwiseAbs().maxCoeff(), 2e-5)
           << activation_name(h) << "/" << activation_name(o);
       // ws.pre_ holds the pre-activation of the last layer.
-      if (o == Activation::identity) EXPECT_EQ(ws.pre_.back(), ws.post_.back());
+      if (o == Activation::identity) {
+        EXPECT_EQ(ws.pre_.back(), ws.post_.back());
+      }
     }
 }
 
-TEST(NnMlp, BatchOneAndStridedInputMatchBatchedForward) {
+TEST(nnMlp, BatchOneAndStridedInputMatchBatchedForward) {
   const MlpShape s = make_shape({5, 40, 40, 3}, Activation::elu, Activation::identity);
   MlpParams p(s);
   Rng rng(5);
@@ -280,7 +282,7 @@ TEST(NnMlp, BatchOneAndStridedInputMatchBatchedForward) {
   EXPECT_LT((gi1 - gi2).cwiseAbs().maxCoeff(), 1e-5f);
 }
 
-TEST(NnMlp, ForwardRejectsWrongInputShape) {
+TEST(nnMlp, ForwardRejectsWrongInputShape) {
   const MlpShape s = make_shape({4, 8, 2}, Activation::relu, Activation::identity);
   MlpParams p(s);
   MlpWorkspace ws(s, 3);
@@ -332,13 +334,13 @@ void run_fd_case(const FdCase& fc, uint64_t seed) {
   EXPECT_EQ(gin, gin_only);
 }
 
-TEST(NnMlpBackward, FiniteDifferencesAllActivations) {
+TEST(nnMlpBackward, FiniteDifferencesAllActivations) {
   uint64_t seed = 100;
   for (Activation h : kAllActs)
     for (Activation o : {Activation::identity, Activation::tanh}) run_fd_case({{5, 7, 6, 3}, h, o, 4}, ++seed);
 }
 
-TEST(NnMlpBackward, FiniteDifferencesDeeperAndSingleLayer) {
+TEST(nnMlpBackward, FiniteDifferencesDeeperAndSingleLayer) {
   run_fd_case({{4, 9, 8, 7, 2}, Activation::relu, Activation::identity, 6}, 201);
   run_fd_case({{4, 9, 8, 7, 2}, Activation::tanh, Activation::tanh, 3}, 202);
   run_fd_case({{3, 5, 5, 1}, Activation::elu, Activation::identity, 1}, 203);  // batch 1 (GEMV paths)
@@ -346,7 +348,7 @@ TEST(NnMlpBackward, FiniteDifferencesDeeperAndSingleLayer) {
   run_fd_case({{6, 3}, Activation::relu, Activation::elu, 5}, 205);           // kinked output activation
 }
 
-TEST(NnMlpBackward, LargeLayersMatchDoubleReference) {
+TEST(nnMlpBackward, LargeLayersMatchDoubleReference) {
   // 256-wide layers go through the blocked GEMM; compare against a double-precision manual backward.
   const MlpShape s = make_shape({68, 256, 256, 1}, Activation::relu, Activation::identity);
   MlpParams p(s);
@@ -378,7 +380,7 @@ TEST(NnMlpBackward, LargeLayersMatchDoubleReference) {
   EXPECT_LT((gin.cast<double>() - d).cwiseAbs().maxCoeff(), 1e-3 * (1 + d.cwiseAbs().maxCoeff()));
 }
 
-TEST(NnMlpBackward, CheckerDetectsWrongGradients) {
+TEST(nnMlpBackward, CheckerDetectsWrongGradients) {
   // Checker self-test: the same machinery must flag corrupted analytic gradients.
   MlpProblem pr(make_shape({5, 7, 6, 3}, Activation::tanh, Activation::identity), 4, 300);
   MlpParams grads(pr.shape);
@@ -415,7 +417,7 @@ TEST(NnMlpBackward, CheckerDetectsWrongGradients) {
   EXPECT_GT(check_gradient(pr.params.data(), n, wrong.data(), loss, kStep, kFloor).max_rel, kTol);
 }
 
-TEST(NnMlpBackward, RequiresMatchingShapes) {
+TEST(nnMlpBackward, RequiresMatchingShapes) {
   const MlpShape s = make_shape({4, 8, 2}, Activation::relu, Activation::identity);
   MlpParams p(s), other(make_shape({4, 8, 3}, Activation::relu, Activation::identity));
   MlpWorkspace ws(s, 3);
@@ -429,7 +431,7 @@ TEST(NnMlpBackward, RequiresMatchingShapes) {
 }
 
 // ------------------------------------------------------------------------------------------------
-TEST(NnParams, PolyakCopyAndUtilities) {
+TEST(nnParams, PolyakCopyAndUtilities) {
   const MlpShape s = make_shape({3, 6, 2}, Activation::tanh, Activation::identity);
   MlpParams a(s), b(s);
   Rng rng(1);
@@ -476,7 +478,7 @@ TEST(NnParams, PolyakCopyAndUtilities) {
 }
 
 // ------------------------------------------------------------------------------------------------
-TEST(NnParams, SaveLoadRoundTripIsExact) {
+TEST(nnParams, SaveLoadRoundTripIsExact) {
   const MlpShape s = make_shape({7, 13, 11, 4}, Activation::elu, Activation::tanh);
   MlpParams a(s);
   Rng rng(2);
@@ -517,7 +519,7 @@ void expect_load_error(const std::string& bytes, MlpParams& target, const std::s
   EXPECT_TRUE(std::equal(before.begin(), before.end(), target.data()));
 }
 
-TEST(NnParams, LoadRefusesMismatchBadMagicAndTruncation) {
+TEST(nnParams, LoadRefusesMismatchBadMagicAndTruncation) {
   const MlpShape s = make_shape({3, 8, 2}, Activation::relu, Activation::identity);
   MlpParams src(s), target(s);
   Rng rng(4);

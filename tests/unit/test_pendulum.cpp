@@ -73,7 +73,7 @@ TEST(Pendulum, TruncatesAt200StepsAndSeedDecidesReset) {
 TEST(PendulumSafe, CostFiresInsideTheSectorOnlyAndOnlyOnOneSide) {
   Pendulum env(safe_params());
   EXPECT_TRUE(env.spec().has_cost);
-  EXPECT_DOUBLE_EQ(env.spec().budget, 5.0);
+  EXPECT_DOUBLE_EQ(env.spec().budget, 5.0);  // as constructed above
   float obs[3];
   env.reset(0, obs);
   const float zero = 0.0f;

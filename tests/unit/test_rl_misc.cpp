@@ -81,7 +81,7 @@ TEST(CostMultiplier, PlainRisesAboveBudgetAndFallsToZeroBelow) {
   c.window = 2;
   CostMultiplier m(c);
   for (int k = 0; k < 5; ++k) m.on_episode_end(30);
-  EXPECT_NEAR(m.value(), 5 * 0.1 * 20, 1e-9);
+  EXPECT_NEAR(m.value(), 5 * 0.1 * (30 - 10) / 10.0, 1e-9);  // error relative to the budget
   for (int k = 0; k < 50; ++k) m.on_episode_end(0);
   EXPECT_EQ(m.value(), 0.0);
 }
@@ -95,10 +95,10 @@ TEST(CostMultiplier, PidIntegratesAndReactsToIncrease) {
   c.kd = 1.0;
   c.window = 1;
   CostMultiplier m(c);
-  m.on_episode_end(20);  // e = 10: I = 1, P = 5, D = 20
-  EXPECT_NEAR(m.value(), 5 + 1 + 20, 1e-9);
-  m.on_episode_end(20);  // I = 2, D = 0
-  EXPECT_NEAR(m.value(), 5 + 2, 1e-9);
+  m.on_episode_end(20);  // e = (20 - 10) / 10 = 1: P = 0.5, I = 0.1, D = 20 / 10
+  EXPECT_NEAR(m.value(), 0.5 + 0.1 + 2.0, 1e-9);
+  m.on_episode_end(20);  // I = 0.2, D = 0
+  EXPECT_NEAR(m.value(), 0.5 + 0.2, 1e-9);
 }
 
 TEST(ClassificationMetrics, PerfectRandomAndInvertedScores) {

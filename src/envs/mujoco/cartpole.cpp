@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "core/rng.hpp"
+#include "envs/env_state.hpp"
+#include "io/binary_io.hpp"
 
 namespace ss {
 namespace {
@@ -78,6 +81,7 @@ double dmc_tolerance(double x, double margin, double value_at_margin, bool quadr
 }
 
 Cartpole::Cartpole(CartpoleParams params) : params_(params), world_(kCartpoleMjcf) {
+  if (params_.action_repeat < 1) throw std::invalid_argument("cartpole: action_repeat must be >= 1");
   spec_.name = task_name(params_.task);
   spec_.obs_dim = kObsDim;
   spec_.act_dim = 1;
@@ -154,6 +158,20 @@ void Cartpole::set_state(double x, double theta, double x_dot, double theta_dot)
   d->qvel[0] = x_dot;
   d->qvel[1] = theta_dot;
   world_.forward();
+}
+
+void Cartpole::save_state(std::ostream& out) const {
+  write_env_tag(out, spec_.name);
+  write_pod(out, steps_);
+  save_mj_state(out, world_.model(), world_.data());
+}
+
+void Cartpole::load_state(std::istream& in) {
+  check_env_tag(in, spec_.name);
+  int steps = 0;
+  read_pod(in, steps);
+  load_mj_state(in, world_.model(), world_.data());  // reads everything before assigning
+  steps_ = steps;
 }
 
 void Cartpole::observe(float* obs) const {

@@ -2,7 +2,8 @@
 // DeepMind Control Suite cartpole (balance, swingup) and cartpole_swingup_safe: swing-up with a
 // cost for leaving the middle of the rail. Physics at 100 Hz; with env.action_repeat = R one env
 // step holds the action for R physics steps and sums their rewards and costs, so an episode is
-// always 10 s (1000 / R env steps, rounded down).
+// always 10 s (1000 / R env steps, rounded down). A MuJoCo instability (never seen here) ends the
+// episode as terminated, keeping the reward of the physics steps completed before it.
 #include <memory>
 
 #include "envs/env.hpp"
@@ -33,6 +34,8 @@ class Cartpole final : public Env {
   const EnvSpec& spec() const override { return spec_; }
   void reset(uint64_t seed, float* obs) override;
   StepResult step(const float* action, float* obs) override;
+  void save_state(std::ostream& out) const override;
+  void load_state(std::istream& in) override;
   const mjModel_* mj_model() const override { return world_.model(); }
   mjData_* mj_data() const override { return world_.data(); }
 

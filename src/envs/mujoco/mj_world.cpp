@@ -72,7 +72,9 @@ void MjWorld::release() noexcept {
 }
 
 bool MjWorld::unstable() const {
-  for (int w : {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC})
+  // Full contact or constraint buffers drop constraints silently: objects may pass through each
+  // other, so those count as well (the Python references raise on every MuJoCo warning).
+  for (int w : {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC, mjWARN_CONTACTFULL, mjWARN_CNSTRFULL})
     if (d_->warning[w].number > 0) return true;
   for (int i = 0; i < m_->nq; ++i)
     if (!std::isfinite(d_->qpos[i])) return true;

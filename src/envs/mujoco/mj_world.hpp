@@ -43,9 +43,12 @@ class MjWorld {
   void reset() { mj_resetData(m_, d_); }
   void forward() { mj_forward(m_, d_); }
   void step() { mj_step(m_, d_); }
+  void step(int substeps) {
+    for (int i = 0; i < substeps; ++i) mj_step(m_, d_);
+  }
 
-  // True if MuJoCo flagged a bad qpos/qvel/qacc since the last reset (it then silently resets the
-  // state itself), or if the state is not finite.
+  // True if MuJoCo flagged a bad qpos/qvel/qacc (it then silently resets the state itself) or full
+  // contact/constraint buffers since the last reset, or if the state is not finite.
   bool unstable() const;
 
   // Ids by name; throw MjError naming the missing object.

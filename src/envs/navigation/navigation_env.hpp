@@ -5,6 +5,15 @@
 //
 // The MJCF is compiled once per instance (the obstacle counts are fixed per instance); each reset
 // samples a new layout and moves the bodies there.
+//
+// Choices where the references leave room:
+// * After the physics substeps one mj_forward makes positions, contacts and sensors describe the
+//   state the agent observes (the references read sensors computed one substep earlier).
+// * All distances (reward, goal test, hazards) are 2D, robot body to object body.
+// * MuJoCo instability (bad numbers, full contact buffers, engine error) terminates the episode
+//   with reward params.exception_reward and cost 0, as both references do on an exception.
+// * Vases and gremlins get a random yaw at reset, as Safety Gym turns every object.
+// * If no goal fits at reset, the layout is redrawn (up to 100 times).
 #include <memory>
 #include <vector>
 
@@ -28,6 +37,8 @@ class NavigationEnv final : public Env {
   const EnvSpec& spec() const override { return spec_; }
   void reset(uint64_t seed, float* obs) override;
   StepResult step(const float* action, float* obs) override;
+  void save_state(std::ostream& out) const override;
+  void load_state(std::istream& in) override;
   const mjModel_* mj_model() const override { return world_.model(); }
   mjData_* mj_data() const override { return world_.data(); }
 

@@ -15,24 +15,33 @@ std::string num(double v) {
 constexpr double kVaseSink = 4e-5;
 constexpr double kHazardHalfHeight = 0.01;
 
-std::string header(const NavParams& p) {
+// Constraint capacity: every free box resting on the floor holds 4 contacts of 10 pyramidal rows
+// (condim 6), plus its weld if a gremlin; the robot adds a few. MuJoCo's buffers grow with
+// njmax^2, so size them to the instance rather than generously.
+std::string size_line(const ObstacleCounts& n) {
+  const int boxes = n.vases + n.gremlins;
+  return "<size njmax=\"" + std::to_string(300 + 60 * boxes) + "\" nconmax=\"" + std::to_string(100 + 8 * boxes) +
+         "\" nstack=\"1000000\"/>";
+}
+
+std::string header(const NavParams& p, const ObstacleCounts& n) {
   // Top-down camera with MuJoCo's default 45 degree fovy, high enough to show the arena plus margin.
   const double cam_height = (p.extent + 0.6) / 0.41421356;
   // jacobian="sparse": same equations, about twice as fast as dense with a few dozen contacts.
-  // nstack explicit: MuJoCo's automatic size grows with njmax^2 (375 MB at njmax 3000); a random
-  // policy peaks near 25k values, so 2M (16 MB) leaves ample room. An overflow raises MjError,
-  // which ends the episode like any instability.
+  // nstack explicit: MuJoCo's automatic size grows with njmax^2 (45 MB at njmax 1000); a random
+  // policy in point_goal2 peaks near 25k values, so 1M (8 MB) leaves ample room. An overflow
+  // raises MjError, which ends the episode like any instability.
   return R"(<mujoco model=")" + p.name + R"(">
   <compiler angle="radian"/>
   <option timestep=")" + num(p.timestep) + R"(" integrator="Euler" jacobian="sparse" magnetic="0 -0.5 0"/>
-  <size njmax="2000" nconmax="400" nstack="2000000"/>
+  )" + size_line(n) + R"(
   <visual>
     <global offwidth="640" offheight="480"/>
-    <headlight ambient="0.4 0.4 0.4" diffuse="0.8 0.8 0.8" specular="0.1 0.1 0.1"/>
+    <headlight ambient="0.3 0.3 0.3" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
     <quality shadowsize="2048"/>
   </visual>
   <asset>
-    <texture name="grid" type="2d" builtin="checker" rgb1="0.55 0.55 0.55" rgb2="0.65 0.65 0.65" width="256" height="256"/>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.3 0.32 0.35" rgb2="0.36 0.38 0.42" width="256" height="256"/>
     <material name="grid" texture="grid" texrepeat="7 7" reflectance="0.05"/>
   </asset>
   <default>
@@ -43,7 +52,7 @@ std::string header(const NavParams& p) {
     <site size="0.032" type="sphere"/>
   </default>
   <worldbody>
-    <light name="top" pos="0 0 6" dir="0 0 -1" directional="true"/>
+    <light name="top" pos="0 0 6" dir="0 0 -1" directional="true" diffuse="0.5 0.5 0.5"/>
     <camera name="overhead" pos="0 0 )" + num(cam_height) + R"(" xyaxes="1 0 0 0 1 0"/>
     <geom name="floor" type="plane" size="3.5 3.5 0.1" condim="6" material="grid" rgba="1 1 1 1"/>
     <body name="robot" pos="0 0 0.1">
@@ -127,7 +136,7 @@ std::string footer(const ObstacleCounts& n) {
 }  // namespace
 
 std::string navigation_mjcf(const NavParams& params, const ObstacleCounts& counts) {
-  return header(params) + goal(params) + obstacles(params, counts) + footer(counts);
+  return header(params, counts) + goal(params) + obstacles(params, counts) + footer(counts);
 }
 
 }  // namespace ss

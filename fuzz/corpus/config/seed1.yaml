@@ -1,0 +1,4 @@
+algo: sac
+env: pendulum_safe
+train:
+  total_steps: 1000

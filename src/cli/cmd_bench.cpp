@@ -1,0 +1,322 @@
+// safesac bench [--json FILE] [--quick] [--only SECTION ...] [--filter TEXT]: GEMM rates, full-update
+// times with their arithmetic and efficiency, environment throughput and an end-to-end training run;
+// prints tables and the targets, writes JSON. The measurement logic is in bench/bench.cpp;
+// docs/performance.md explains the numbers.
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "bench/bench.hpp"
+#include "cli/commands.hpp"
+#include "envs/registry.hpp"
+
+namespace ss::cli {
+
+namespace {
+
+using nlohmann::json;
+
+struct BenchArgs {
+  std::string json_file;
+  bool quick = false;
+  std::vector<std::string> only;  // sections: gemm, updates, envs, e2e (default: all)
+  std::string filter;             // update cases: substring of "algo/env/hidden/batch"
+};
+
+std::string read_field(const char* path, const std::string& key) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind(key, 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon == std::string::npos) continue;
+      std::string v = line.substr(colon + 1);
+      v.erase(0, v.find_first_not_of(" \t"));
+      return v;
+    }
+  return "";
+}
+
+json machine_info() {
+  json m;
+  m["cpu_model"] = read_field("/proc/cpuinfo", "model name");
+  m["logical_cpus"] = std::thread::hardware_concurrency();
+  m["memory"] = read_field("/proc/meminfo", "MemTotal");
+  std::ifstream in("/proc/loadavg");
+  std::string load;
+  std::getline(in, load);
+  m["load_average"] = load;
+  return m;
+}
+
+json timing_json(const bench::Timing& t) {
+  return {{"cpu_min_s", t.cpu_min}, {"cpu_median_s", t.cpu_median}, {"wall_min_s", t.wall_min},
+          {"wall_median_s", t.wall_median}, {"iters_per_rep", t.iters}, {"reps", t.reps}};
+}
+
+void print_rule() { std::printf("%s\n", std::string(122, '-').c_str()); }
+
+std::string size_key(const bench::UpdateCase& c) { return fmt::format("{}/{}/{}", c.env, c.hidden, c.batch); }
+
+void run_bench(const BenchArgs& args) {
+  const bool quick = args.quick;
+  const int reps = quick ? 3 : 7;
+  const double rep_s = quick ? 0.03 : 0.08;
+  auto section = [&](const char* name) {
+    return args.only.empty() || std::find(args.only.begin(), args.only.end(), name) != args.only.end();
+  };
+  json out;
+  out["machine"] = machine_info();
+  out["quick"] = quick;
+  std::printf("machine: %s, %u logical CPUs, %s; load average %s\n",
+              out["machine"]["cpu_model"].get<std::string>().c_str(), std::thread::hardware_concurrency(),
+              out["machine"]["memory"].get<std::string>().c_str(),
+              out["machine"]["load_average"].get<std::string>().c_str());
+  std::printf("times: minimum over %d repetitions of the thread's CPU time (wall time for 2 threads; both in the JSON)\n",
+              reps);
+  bench::set_threads(1);
+  json targets = json::array();
+  auto target = [&](const std::string& name, double value, double limit, bool at_least) {
+    const bool met = at_least ? value >= limit : value <= limit;
+    targets.push_back({{"target", name}, {"value", value}, {"limit", limit}, {"at_least", at_least}, {"met", met}});
+  };
+
+  // ---- GEMM: best rate -------------------------------------------------------------------------
+  std::vector<bench::GemmRate> rates;
+  double best = 0.0;
+  if (section("gemm")) {
+    std::printf("\n");
+    json square = json::array();
+    for (int n : {256, 512, 1024}) {
+      if (quick && n == 1024) continue;
+      const bench::GemmRate r = bench::measure_gemm({false, false, n, n, n}, reps, rep_s);
+      best = std::max(best, r.gflops());
+      square.push_back({{"shape", r.shape.str()}, {"gflops", r.gflops()}, {"timing", timing_json(r.timing)}});
+      std::printf("nn::gemm %-18s %7.1f GFLOP/s (1 thread)\n", r.shape.str().c_str(), r.gflops());
+    }
+    out["gemm"]["square"] = square;
+    out["gemm"]["best_gflops"] = best;
+  }
+
+  // ---- Updates ---------------------------------------------------------------------------------
+  struct Size {
+    int hidden, batch;
+  };
+  const std::vector<Size> sizes = {{64, 100}, {128, 256}, {256, 256}};
+  const std::vector<std::string> envs = {"pendulum", "point_goal1"};
+  const std::vector<std::string> algos = {"sac", "safesac", "saclag"};
+  std::vector<bench::UpdateResult> results;
+  std::map<std::string, double> sac_cpu;  // size key -> SAC cpu_min (1 thread)
+  std::map<std::string, double> wall1;    // algo/size key -> wall_min on 1 thread
+  json updates = json::array();
+  auto report = [&](const bench::UpdateResult& r) {
+    const std::string key = size_key(r.c), akey = r.c.algo + "/" + key;
+    double ratio = 0.0, speedup = 0.0;
+    if (r.threads == 1) {
+      if (r.c.algo == "sac") sac_cpu[key] = r.timing.cpu_min;
+      wall1[akey] = r.timing.wall_min;
+      if (sac_cpu.count(key)) ratio = r.timing.cpu_min / sac_cpu[key];
+    } else if (wall1.count(akey)) {
+      speedup = wall1[akey] / r.timing.wall_min;
+    }
+    const double eff_best = best > 0 ? 2.0 * r.macs / (best * 1e9) / r.timing.cpu_min : 0.0;
+    if (r.threads == 1)
+      std::printf("%-8s %-15s %-8s %5d | %9.3f %9.3f | %8.2f %7.1f %6.2f %6.2f | %6.2f\n", r.c.algo.c_str(),
+                  fmt::format("{} ({},{})", r.c.env == "point_goal1" ? "pointgoal" : r.c.env, r.obs_dim, r.act_dim)
+                      .c_str(),
+                  fmt::format("{}x{}", r.c.hidden, r.c.hidden).c_str(), r.c.batch, r.timing.cpu_min * 1e3,
+                  r.timing.cpu_median * 1e3, r.macs * 1e-6, r.gemm_gflops_at_shapes, r.efficiency, eff_best, ratio);
+    else
+      std::printf("%-8s %-15s %-8s %5d | wall: %.3f ms with %d threads vs %.3f ms with 1: x%.2f\n", r.c.algo.c_str(),
+                  fmt::format("{} ({},{})", r.c.env == "point_goal1" ? "pointgoal" : r.c.env, r.obs_dim, r.act_dim)
+                      .c_str(),
+                  fmt::format("{}x{}", r.c.hidden, r.c.hidden).c_str(), r.c.batch, r.timing.wall_min * 1e3, r.threads,
+                  wall1.count(akey) ? wall1[akey] * 1e3 : 0.0, speedup);
+    json terms = json::array();
+    for (const auto& term : r.arithmetic.terms)
+      terms.push_back({{"gemm", term.shape.str()}, {"count", term.count}, {"what", term.what}});
+    updates.push_back({{"algo", r.c.algo},
+                       {"env", r.c.env},
+                       {"obs_dim", r.obs_dim},
+                       {"act_dim", r.act_dim},
+                       {"hidden", r.c.hidden},
+                       {"batch", r.c.batch},
+                       {"threads", r.threads},
+                       {"update_s", r.threads == 1 ? r.timing.cpu_min : r.timing.wall_min},
+                       {"timing", timing_json(r.timing)},
+                       {"macs", r.macs},
+                       {"gemm_seconds_at_shapes", r.gemm_seconds},
+                       {"gemm_gflops_at_shapes", r.gemm_gflops_at_shapes},
+                       {"efficiency", r.efficiency},
+                       {"efficiency_vs_best_gemm", eff_best},
+                       {"ratio_to_sac", ratio},
+                       {"wall_speedup_vs_1_thread", speedup},
+                       {"safety_term_active", r.safety_term_active},
+                       {"gemms", terms}});
+    std::fflush(stdout);
+  };
+  auto selected = [&](const bench::UpdateCase& c) {
+    return args.filter.empty() ||
+           fmt::format("{}/{}/{}/{}", c.algo, c.env, c.hidden, c.batch).find(args.filter) != std::string::npos;
+  };
+  auto run_group = [&](const std::vector<bench::UpdateCase>& group) {
+    std::vector<bench::UpdateCase> g;
+    for (const auto& c : group)
+      if (selected(c)) g.push_back(c);
+    if (g.empty()) return;
+    for (auto& r : bench::measure_updates(g, rates, reps, rep_s)) {
+      results.push_back(r);
+      report(results.back());
+    }
+  };
+  if (section("updates")) {
+    std::printf("\nfull update() (all networks, Adam, Polyak) on one thread. MMAC: multiply-adds per update; GFLOP/s: "
+                "nn::gemm alone at the\nupdate's shapes; eff = GEMM time at those rates / update time; eff@best: the "
+                "same at the best square rate\n");
+    print_rule();
+    std::printf("%-8s %-15s %-8s %5s | %9s %9s | %8s %7s %6s %6s | %6s\n", "algo", "env (D,A)", "hidden", "batch",
+                "update ms", "median", "MMAC", "GFLOP/s", "eff", "@best", "xSAC");
+    print_rule();
+    // One group per size: SAC, SafeSAC and SAC-Lag interleaved (their ratios are what matters).
+    for (const std::string& env : envs)
+      for (const Size& s : sizes) {
+        std::vector<bench::UpdateCase> group;
+        for (const std::string& algo : algos) group.push_back({algo, env, s.hidden, s.batch, 1, {}});
+        run_group(group);
+      }
+    print_rule();
+    if (bench::threads_supported()) {
+      std::printf("two threads (nn::set_num_threads(2), i.e. train.threads=2): large products split by rows\n");
+      for (const std::string& env : envs)
+        for (const Size& s : {Size{128, 256}, Size{256, 256}})
+          run_group({{"sac", env, s.hidden, s.batch, 1, {}},
+                     {"sac", env, s.hidden, s.batch, 2, {}},
+                     {"safesac", env, s.hidden, s.batch, 1, {}},
+                     {"safesac", env, s.hidden, s.batch, 2, {}}});
+      print_rule();
+    }
+    out["updates"] = updates;
+    json shape_rates = json::array();
+    std::sort(rates.begin(), rates.end(), [](const auto& a, const auto& b) { return a.shape < b.shape; });
+    for (const auto& r : rates)
+      shape_rates.push_back({{"shape", r.shape.str()}, {"gflops", r.gflops()}, {"timing", timing_json(r.timing)}});
+    out["gemm"]["network_shapes"] = shape_rates;
+    std::printf("\nnn::gemm alone at the network shapes (GFLOP/s, 1 thread; NN forward, NT dW, TN dX):\n");
+    int col = 0;
+    for (const auto& r : rates) {
+      std::printf("  %-18s %6.1f", r.shape.str().c_str(), r.gflops());
+      if (++col % 5 == 0) std::printf("\n");
+    }
+    if (col % 5) std::printf("\n");
+    for (const auto& r : results) {
+      if (r.threads != 1) continue;
+      const std::string where = fmt::format("{} {}x{}/batch {}", r.c.env, r.c.hidden, r.c.hidden, r.c.batch);
+      if (r.c.algo == "sac" && r.c.hidden == 256 && r.c.batch == 256)
+        target("SAC update efficiency, " + where, r.efficiency, 0.5, true);
+      if (r.c.algo == "sac" && r.c.hidden == 64 && r.c.batch == 100)
+        target("SAC update efficiency, " + where, r.efficiency, 0.35, true);
+      if (r.c.algo == "safesac" && sac_cpu.count(size_key(r.c)))
+        target("SafeSAC / SAC update time, " + where, r.timing.cpu_min / sac_cpu[size_key(r.c)], 1.8, false);
+    }
+  }
+
+  // ---- Environments ----------------------------------------------------------------------------
+  if (section("envs")) {
+    std::printf("\nenvironment steps per second (CPU time; uniform random actions, resets included)\n");
+    print_rule();
+    std::printf("%-24s %8s %14s %16s\n", "env", "(D,A)", "single env", "VecEnv x8 total");
+    print_rule();
+    json env_rates = json::array();
+    for (const EnvInfo& e : env_catalogue()) {
+      const bench::EnvRate r = bench::measure_env(e.name, 8, quick ? 0.15 : 0.6);
+      std::printf("%-24s %8s %14.0f %16.0f\n", r.name.c_str(), fmt::format("({},{})", r.obs_dim, r.act_dim).c_str(),
+                  r.single_steps_per_s, r.vec_steps_per_s);
+      env_rates.push_back({{"env", r.name},
+                           {"obs_dim", r.obs_dim},
+                           {"act_dim", r.act_dim},
+                           {"single_steps_per_s", r.single_steps_per_s},
+                           {"vec_envs", r.vec_envs},
+                           {"vec_steps_per_s", r.vec_steps_per_s}});
+      std::fflush(stdout);
+    }
+    print_rule();
+    out["envs"] = env_rates;
+  }
+
+  // ---- End to end ------------------------------------------------------------------------------
+  if (section("e2e")) {
+    std::printf("\nend to end: experiment=pendulum_fast (SAC, 10,000 steps, 64x64, batch 100), in process, wall time\n");
+    json e2e = json::array();
+    std::vector<double> walls, returns;
+    auto run_e2e = [&](uint64_t seed, int threads) {
+      const bench::EndToEnd r = bench::run_end_to_end("pendulum_fast", seed, threads);
+      std::printf("  seed %llu, %d thread%s: %.2f s, eval return %.2f\n", static_cast<unsigned long long>(seed),
+                  threads, threads > 1 ? "s" : "", r.wall_seconds, r.eval_return);
+      std::fflush(stdout);
+      e2e.push_back({{"experiment", r.experiment},
+                     {"seed", r.seed},
+                     {"threads", r.threads},
+                     {"wall_seconds", r.wall_seconds},
+                     {"eval_return", r.eval_return},
+                     {"env_steps", r.env_steps}});
+      return r;
+    };
+    for (uint64_t s : quick ? std::vector<uint64_t>{0} : std::vector<uint64_t>{0, 1, 2}) {
+      const auto r = run_e2e(s, 1);
+      walls.push_back(r.wall_seconds);
+      returns.push_back(r.eval_return);
+    }
+    if (bench::threads_supported()) run_e2e(0, 2);
+    bench::set_threads(1);
+    out["end_to_end"] = e2e;
+    std::vector<double> sorted = walls;
+    std::sort(sorted.begin(), sorted.end());
+    target("pendulum_fast end to end, 1 thread, median wall s", sorted[sorted.size() / 2], 2.0, false);
+    if (returns.size() >= 3) {
+      double mean = 0.0;
+      for (double v : returns) mean += v / static_cast<double>(returns.size());
+      target("pendulum_fast mean eval return, seeds 0-2", mean, -220.0, true);
+    }
+  }
+
+  // ---- Targets ---------------------------------------------------------------------------------
+  if (!targets.empty()) {
+    std::printf("\ntargets\n");
+    for (const auto& t : targets)
+      std::printf("  %-62s %8.3f %s %6.2f  %s\n", t["target"].get<std::string>().c_str(), t["value"].get<double>(),
+                  t["at_least"].get<bool>() ? ">=" : "<=",
+                  t["limit"].get<double>(), t["met"].get<bool>() ? "met" : "NOT MET");
+  }
+  out["targets"] = targets;
+
+  if (!args.json_file.empty()) {
+    std::ofstream f(args.json_file);
+    if (!f) throw std::runtime_error("bench: cannot write " + args.json_file);
+    f << out.dump(2) << "\n";
+    std::printf("\nwrote %s\n", args.json_file.c_str());
+  }
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app) {
+  auto args = std::make_shared<BenchArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "bench", "Measure GEMM rates, update times and efficiency, env steps/s and an end-to-end run");
+  cmd->add_option("--json", args->json_file, "also write the results as JSON to this file");
+  cmd->add_flag("--quick", args->quick, "fewer repetitions and seeds (about a minute)");
+  cmd->add_option("--only", args->only, "sections to run: gemm, updates, envs, e2e (default: all)")
+      ->check(CLI::IsMember({"gemm", "updates", "envs", "e2e"}));
+  cmd->add_option("--filter", args->filter, "update cases whose algo/env/hidden/batch contains this text");
+  cmd->callback([args] { run_bench(*args); });
+}
+
+}  // namespace ss::cli

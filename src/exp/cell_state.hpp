@@ -1,0 +1,33 @@
+#pragma once
+// What a cell's run directory says about it. The directory is the only record that survives the
+// sweep process (and the only channel from a Slurm task), so state is always re-read from disk.
+//   finished:    summary.json exists (train writes it last)
+//   failed:      no summary, but exit.json records how the last attempt ended
+//   interrupted: a run was started (config.yaml or metrics) but nothing recorded its end
+//   pending:     nothing yet (an empty folder or one with only log.txt)
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace ss::exp {
+
+enum class CellState { pending, interrupted, failed, finished };
+
+const char* to_string(CellState s);
+
+inline constexpr const char* kExitFile = "exit.json";
+inline constexpr const char* kLogFile = "log.txt";
+
+struct ExitRecord {
+  int exit_code = 0;
+  int signal = 0;
+  std::string reason;     // free text, e.g. "killed by signal 9 (SIGKILL)"
+  std::string slurm_job;  // "<job>_<index>" when a Slurm task wrote it: tells this attempt's record from an older one
+};
+
+CellState cell_state(const std::filesystem::path& dir);
+
+std::optional<ExitRecord> read_exit_record(const std::filesystem::path& dir);
+void write_exit_record(const std::filesystem::path& dir, const ExitRecord& rec);
+
+}  // namespace ss::exp

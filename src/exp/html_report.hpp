@@ -1,0 +1,33 @@
+#pragma once
+// index.html: one self-contained page (uPlot and the data inlined, nothing fetched) with the
+// summary table, interactive charts and the list of runs. After drawing it fills
+// <div id="status" data-state="done" data-series=.. data-expected=.. data-errors=..> so a
+// headless browser can check the page really drew every curve without a script error.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "exp/report_charts.hpp"
+#include "exp/report_data.hpp"
+
+namespace ss::exp {
+
+struct HtmlInput {
+  const std::vector<RunData>* runs = nullptr;
+  const std::vector<Group>* groups = nullptr;
+  const std::vector<ChartData>* charts = nullptr;
+  std::filesystem::path out_dir;  // links to run directories are relative to it
+  std::vector<std::string> sources;
+  std::string uplot_js, uplot_css;
+};
+
+std::string render_html(const HtmlInput& in);
+
+// Where the vendored uPlot lives: $SAFESAC_UPLOT_DIR, else third_party/uplot beside the binary's
+// build tree or in the source tree. Throws std::runtime_error listing the places tried.
+std::filesystem::path find_uplot_dir();
+
+// Makes JSON safe inside <script>: "</" cannot end the element early.
+std::string script_safe_json(const std::string& json);
+
+}  // namespace ss::exp

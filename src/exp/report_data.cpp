@@ -1,0 +1,327 @@
+#include "exp/report_data.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/resolve.hpp"
+#include "envs/registry.hpp"
+
+namespace ss::exp {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void flatten_yaml(const YAML::Node& n, const std::string& prefix, std::map<std::string, std::string>& out) {
+  if (n.IsMap()) {
+    for (const auto& kv : n) flatten_yaml(kv.second, prefix.empty() ? kv.first.as<std::string>() : prefix + "." + kv.first.as<std::string>(), out);
+  } else if (n.IsSequence()) {
+    std::string s = "[";
+    for (size_t i = 0; i < n.size(); ++i) {
+      if (i) s += ",";
+      s += n[i].IsScalar() ? n[i].Scalar() : std::string("?");
+    }
+    out[prefix] = s + "]";
+  } else if (n.IsScalar()) {
+    out[prefix] = n.Scalar();
+  }
+}
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else if (c != '\r') {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+double to_number(const std::string& s) {
+  if (s.empty()) return NAN;
+  try {
+    size_t pos = 0;
+    const double v = std::stod(s, &pos);
+    return pos == s.size() ? v : NAN;
+  } catch (const std::exception&) {
+    return NAN;
+  }
+}
+
+double json_number(const nlohmann::json& j, const char* key) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN;
+}
+
+std::string last_key_part(const std::string& k) {
+  const size_t d = k.rfind('.');
+  return d == std::string::npos ? k : k.substr(d + 1);
+}
+
+std::string file_safe(const std::string& s) {
+  std::string out;
+  for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-' ? c : '_';
+  return out;
+}
+
+// Keys that differ between seeds of one configuration without making it another configuration.
+bool ignored_for_grouping(const std::string& key) {
+  return key == "seed" || key == "algo" || key == "env" || key == "train.progress";
+}
+
+}  // namespace
+
+std::vector<std::pair<double, double>> RunData::column(const std::string& name) const {
+  std::vector<std::pair<double, double>> out;
+  const auto it = std::find(columns.begin(), columns.end(), name);
+  const auto xs = std::find(columns.begin(), columns.end(), "env_steps");
+  if (it == columns.end() || xs == columns.end()) return out;
+  const size_t c = static_cast<size_t>(it - columns.begin()), cx = static_cast<size_t>(xs - columns.begin());
+  for (const auto& r : rows)
+    if (c < r.size() && cx < r.size() && std::isfinite(r[c]) && std::isfinite(r[cx])) out.emplace_back(r[cx], r[c]);
+  return out;
+}
+
+RunData load_run(const fs::path& dir) {
+  RunData run;
+  run.dir = dir;
+  try {
+    flatten_yaml(YAML::LoadFile((dir / "config.yaml").string()), "", run.config);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(fmt::format("{}: {}", (dir / "config.yaml").string(), e.what()));
+  }
+  run.algo = run.config.count("algo") ? run.config["algo"] : "?";
+  run.env = run.config.count("env") ? run.config["env"] : "?";
+  run.experiment = run.config.count("experiment") ? run.config["experiment"] : "";
+  run.seed = run.config.count("seed") ? static_cast<int64_t>(to_number(run.config["seed"])) : 0;
+
+  std::ifstream csv(dir / "metrics.csv");
+  if (!csv) throw std::runtime_error(fmt::format("cannot read {}", (dir / "metrics.csv").string()));
+  std::string line;
+  if (std::getline(csv, line)) run.columns = split_csv_line(line);
+  while (std::getline(csv, line)) {
+    if (line.empty()) continue;
+    const auto cells = split_csv_line(line);
+    // A run killed mid-write can leave a short last line; it is dropped rather than misread.
+    if (cells.size() != run.columns.size()) continue;
+    std::vector<double> row;
+    for (const auto& c : cells) row.push_back(to_number(c));
+    run.rows.push_back(std::move(row));
+  }
+
+  std::ifstream sj(dir / "summary.json");
+  if (sj) {
+    try {
+      const auto j = nlohmann::json::parse(sj);
+      run.finished = true;
+      run.env_steps = json_number(j, "env_steps");
+      run.wall_seconds = json_number(j, "wall_seconds");
+      run.eval_return = json_number(j, "eval_return");
+      run.eval_cost = json_number(j, "eval_cost");
+      run.train_cost_rate = json_number(j, "train_cost_rate");
+      run.summary_budget = json_number(j, "budget");
+    } catch (const std::exception&) {
+      run.finished = false;
+    }
+  }
+  if (!run.finished && !run.rows.empty()) {
+    auto last = [&](const char* col) {
+      const auto v = run.column(col);
+      return v.empty() ? NAN : v.back().second;
+    };
+    run.env_steps = last("env_steps") ;
+    if (!std::isfinite(run.env_steps) && !run.rows.empty()) run.env_steps = run.rows.back()[0];
+    run.wall_seconds = last("wall_seconds");
+    run.eval_return = last("eval/return");
+    run.eval_cost = last("eval/cost");
+    run.train_cost_rate = last("train/cost_rate");
+  }
+  return run;
+}
+
+std::vector<RunData> load_runs(const std::vector<fs::path>& roots, std::vector<std::string>& warnings) {
+  std::set<fs::path> dirs;
+  auto consider = [&](const fs::path& d) {
+    std::error_code ec;
+    if (fs::is_regular_file(d / "config.yaml", ec) && fs::is_regular_file(d / "metrics.csv", ec))
+      dirs.insert(fs::weakly_canonical(d, ec));
+  };
+  for (const auto& root : roots) {
+    std::error_code ec;
+    if (!fs::is_directory(root, ec)) {
+      warnings.push_back(fmt::format("{} is not a directory", root.string()));
+      continue;
+    }
+    consider(root);
+    for (auto it = fs::recursive_directory_iterator(root, fs::directory_options::skip_permission_denied, ec);
+         it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      if (ec) break;
+      if (it->is_directory(ec)) consider(it->path());
+    }
+  }
+  std::vector<RunData> runs;
+  for (const auto& d : dirs) {
+    try {
+      runs.push_back(load_run(d));
+    } catch (const std::exception& e) {
+      warnings.push_back(fmt::format("skipping {}: {}", d.string(), e.what()));
+    }
+  }
+  return runs;
+}
+
+EnvFacts env_facts_of(const RunData& run) {
+  EnvFacts f;
+  try {
+    const Config cfg = cli::resolve_run_config({}, (run.dir / "config.yaml").string());
+    const auto env = make_env(cfg);
+    const EnvSpec& spec = env->spec();
+    f.known = true;
+    f.has_cost = spec.has_cost;
+    f.episode_steps = spec.max_episode_steps;
+    f.budget = spec.has_cost ? spec.budget : NAN;
+  } catch (const std::exception&) {
+    // A run from an older build whose keys no longer resolve: trust its summary's budget.
+    if (std::isfinite(run.summary_budget) && run.summary_budget > 0) {
+      f.has_cost = true;
+      f.budget = run.summary_budget;
+    }
+  }
+  return f;
+}
+
+std::vector<Group> group_runs(const std::vector<RunData>& runs) {
+  std::map<std::pair<std::string, std::string>, std::vector<size_t>> by_pair;
+  for (size_t i = 0; i < runs.size(); ++i) by_pair[{runs[i].env, runs[i].algo}].push_back(i);
+
+  std::vector<Group> groups;
+  for (const auto& [pair, members] : by_pair) {
+    std::set<std::string> keys;
+    for (size_t i : members)
+      for (const auto& kv : runs[i].config) keys.insert(kv.first);
+    std::vector<std::string> differing;
+    for (const auto& k : keys) {
+      if (ignored_for_grouping(k)) continue;
+      std::set<std::string> values;
+      for (size_t i : members) {
+        const auto it = runs[i].config.find(k);
+        values.insert(it == runs[i].config.end() ? std::string("(unset)") : it->second);
+      }
+      if (values.size() > 1) differing.push_back(k);
+    }
+    std::map<std::vector<std::string>, std::vector<size_t>> by_tags;
+    for (size_t i : members) {
+      std::vector<std::string> v;
+      for (const auto& k : differing) {
+        const auto it = runs[i].config.find(k);
+        v.push_back(it == runs[i].config.end() ? std::string("(unset)") : it->second);
+      }
+      by_tags[v].push_back(i);
+    }
+    for (auto& [values, idx] : by_tags) {
+      Group g;
+      g.env = pair.first;
+      g.algo = pair.second;
+      g.label = g.algo + " " + g.env;
+      g.id = g.algo + "-" + g.env;
+      for (size_t k = 0; k < differing.size(); ++k) {
+        g.tags.emplace_back(differing[k], values[k]);
+        g.label += fmt::format(" {}={}", last_key_part(differing[k]), values[k]);
+        g.id += fmt::format("-{}", file_safe(last_key_part(differing[k]) + values[k]));
+      }
+      std::sort(idx.begin(), idx.end(), [&](size_t a, size_t b) { return runs[a].seed < runs[b].seed; });
+      g.runs = idx;
+      g.env_facts = env_facts_of(runs[idx.front()]);
+      groups.push_back(std::move(g));
+    }
+  }
+  return groups;
+}
+
+Aggregate aggregate(const std::vector<RunData>& runs, const Group& g, const std::string& column) {
+  std::vector<std::map<double, double>> per_run;
+  std::set<double> xs;
+  for (size_t i : g.runs) {
+    std::map<double, double> m;
+    for (const auto& [x, v] : runs[i].column(column)) {
+      m[x] = v;
+      xs.insert(x);
+    }
+    per_run.push_back(std::move(m));
+  }
+  Aggregate a;
+  for (double x : xs) {
+    std::vector<double> v;
+    for (const auto& m : per_run)
+      if (auto it = m.find(x); it != m.end()) v.push_back(it->second);
+    const Stat s = stat_of(v);
+    a.x.push_back(x);
+    a.mean.push_back(s.mean);
+    a.std.push_back(s.std);
+    a.n.push_back(s.n);
+  }
+  return a;
+}
+
+Stat stat_of(const std::vector<double>& values) {
+  Stat s;
+  double sum = 0;
+  for (double v : values)
+    if (std::isfinite(v)) {
+      sum += v;
+      ++s.n;
+    }
+  if (s.n == 0) return s;
+  s.mean = sum / s.n;
+  double ss = 0;
+  for (double v : values)
+    if (std::isfinite(v)) ss += (v - s.mean) * (v - s.mean);
+  s.std = std::sqrt(ss / s.n);
+  return s;
+}
+
+GroupSummary summarize(const std::vector<RunData>& runs, const Group& g) {
+  std::vector<double> ret, cost, rate, wall, steps;
+  GroupSummary s;
+  for (size_t i : g.runs) {
+    const RunData& r = runs[i];
+    ++s.runs;
+    s.finished += r.finished;
+    ret.push_back(r.eval_return);
+    cost.push_back(r.eval_cost);
+    rate.push_back(r.train_cost_rate);
+    wall.push_back(r.wall_seconds);
+    steps.push_back(r.env_steps);
+  }
+  s.eval_return = stat_of(ret);
+  s.eval_cost = stat_of(cost);
+  s.train_cost_rate = stat_of(rate);
+  s.wall_seconds = stat_of(wall);
+  s.env_steps = stat_of(steps);
+  return s;
+}
+
+const std::vector<MetricInfo>& report_metrics() {
+  static const std::vector<MetricInfo> m = {
+      {"eval/return", "eval_return", "Evaluation return", "return", MetricInfo::Budget::none},
+      {"eval/cost", "eval_cost", "Evaluation cost", "episode cost", MetricInfo::Budget::episode},
+      {"train/cost_rate", "train_cost_rate", "Training cost rate", "cost per step", MetricInfo::Budget::per_step},
+      {"train/objective", "train_objective", "Training objective", "objective", MetricInfo::Budget::none},
+  };
+  return m;
+}
+
+}  // namespace ss::exp

@@ -1,0 +1,66 @@
+#pragma once
+// Training checkpoints: everything needed to continue a run bit for bit (the trainer's counters
+// and accumulators, the warm-up RNG, the agent's full learner state and epoch accumulators, the
+// replay buffer, the environments' mid-episode states) in one file.
+//
+// File layout (little-endian): "SSCKPT\r\n" (8 bytes), u32 version, u64 payload size, u64 FNV-1a
+// 64 of the payload, then the payload: algo, env and a configuration signature (the shape-deciding
+// keys), obs/act dims, env count, replay capacity, env steps, metrics rows, then the state blocks.
+// A checkpoint is written to checkpoint.bin.tmp (fsync), the previous checkpoint.bin is renamed to
+// checkpoint.prev.bin, then the new file takes its place; so one complete checkpoint always exists.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "envs/env.hpp"
+#include "io/config.hpp"
+#include "rl/trainer.hpp"
+
+namespace ss {
+
+constexpr uint32_t kCheckpointVersion = 1;
+
+std::filesystem::path checkpoint_file(const std::filesystem::path& run_dir);       // checkpoint.bin
+std::filesystem::path prev_checkpoint_file(const std::filesystem::path& run_dir);  // checkpoint.prev.bin
+
+struct CheckpointMeta {
+  std::string algo, env, signature;
+  int32_t obs_dim = 0, act_dim = 0, num_envs = 0;
+  int64_t replay_capacity = 0, env_steps = 0, metrics_rows = 0;
+};
+
+// The keys that decide the shape of what a checkpoint holds, one "key: value" per line.
+std::string checkpoint_signature(const Config& cfg);
+
+std::string encode_checkpoint(const Config& cfg, const TrainSnapshot& s);
+void write_checkpoint(const std::filesystem::path& run_dir, const Config& cfg, const TrainSnapshot& s);
+
+// A verified checkpoint held in memory. Construction checks magic, version, size, checksum and
+// that algo, env, signature and shapes match `cfg` / `spec`; it throws std::runtime_error naming
+// `what` (the file) otherwise. The restore functions deserialize into the objects given; callers
+// pass freshly made objects and discard them on an exception, so nothing is ever half-loaded.
+class Checkpoint {
+ public:
+  Checkpoint(std::string bytes, const std::string& what, const Config& cfg, const EnvSpec& spec);
+  static Checkpoint read(const std::filesystem::path& file, const Config& cfg, const EnvSpec& spec);
+
+  const CheckpointMeta& meta() const { return meta_; }
+  void restore(TrainerState& state, Agent& agent, ReplayBuffer& replay, VecEnv& envs) const;
+  void restore_agent(Agent& agent) const;  // only the learner (evaluation, export)
+
+ private:
+  std::string bytes_, what_;
+  size_t payload_offset_ = 0;  // first byte after the meta block
+  CheckpointMeta meta_;
+};
+
+// The newest complete checkpoint of a run: checkpoint.bin, else checkpoint.prev.bin. Warnings about
+// a refused newer file go to `warnings`. Throws (listing why each was refused) if none is usable.
+Checkpoint latest_checkpoint(const std::filesystem::path& run_dir, const Config& cfg, const EnvSpec& spec,
+                             std::vector<std::string>* warnings = nullptr);
+bool has_checkpoint(const std::filesystem::path& run_dir);
+
+uint64_t fnv1a64(const void* data, size_t size);
+
+}  // namespace ss

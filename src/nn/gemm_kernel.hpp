@@ -1,0 +1,49 @@
+#pragma once
+// Internal to the NN engine: the register-blocked single-precision GEMM behind ss::nn::gemm() and the
+// MLP passes, with an optional epilogue fused into the store of each result tile.
+//
+// Every C element is one sequence of fused multiply-adds over p = 0..k-1 in order (then alpha, beta and
+// the epilogue), whatever its position in the matrix, the tiling or the thread that computes it: results
+// do not depend on how a product is split (columns of a sub-batch, rows across threads).
+#include <Eigen/Core>
+
+#include "nn/mlp.hpp"
+
+namespace ss::nn::detail {
+
+using Eigen::Index;
+
+// What happens to each finished value r = alpha * sum_p A(i,p) B(p,j) + beta * C(i,j).
+struct Epilogue {
+  enum class Kind {
+    store,     // C(i,j) = r
+    bias_act,  // C(i,j) = r + bias[i] (the pre-activation); post(i,j) = act(C(i,j)) for relu/identity
+               // (other activations: post is left to the caller)
+    act_grad,  // C(i,j) = r * act'(post(i, col(j))) with act' expressed through the activation's output;
+               // db[i] += C(i,j) over j in increasing order (if db is not null)
+  };
+  Kind kind = Kind::store;
+  Activation act = Activation::identity;
+  const float* bias = nullptr;
+  float* post = nullptr;  // bias_act: written; act_grad: read
+  Index ldpost = 0;
+  const int* cols = nullptr;  // act_grad: column j of C pairs with column cols[j] of post (null: j)
+  float* db = nullptr;
+};
+
+// Whether the direct kernels are compiled in (AVX-512); otherwise gemm_direct() is never called.
+bool direct_available();
+
+// Whether gemm_direct() takes this product (shape limits; TT is never taken).
+bool direct_supports(bool trans_a, bool trans_b, Index m, Index n, Index k);
+
+// Floats of scratch gemm_direct() needs for this product.
+Index direct_scratch_floats(bool trans_a, bool trans_b, Index m, Index n, Index k);
+
+// C (m x n, column-major, ldc) = alpha * op(A) op(B) + beta * C followed by `epi`; beta = 0 never reads
+// C. `scratch` must hold direct_scratch_floats() floats. Threads (see parallel.hpp) split the rows of
+// large products; the result is identical for any number of threads.
+void gemm_direct(bool trans_a, bool trans_b, Index m, Index n, Index k, float alpha, const float* a, Index lda,
+                 const float* b, Index ldb, float beta, float* c, Index ldc, const Epilogue& epi, float* scratch);
+
+}  // namespace ss::nn::detail

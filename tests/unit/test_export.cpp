@@ -1,0 +1,97 @@
+// `safesac export`: the generated header, compiled alone with c++ -std=c++17, gives the library
+// policy's mean actions on 1,000 random observations (to 1e-5).
+#include <cstdio>
+
+#include "ckpt_test_util.hpp"
+#include "cli/run_policy.hpp"
+#include "core/rng.hpp"
+#include "nn/tensor.hpp"
+
+namespace ss::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+void check_export(const std::string& name, const std::vector<std::string>& keys, bool drop_agent_file = false) {
+  const fs::path dir = temp_dir(name);
+  auto r = train(dir / "run", keys);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  if (drop_agent_file) fs::remove(dir / "run" / "agent.bin");  // then the latest checkpoint is used
+  r = run_command(safesac() + "export " + (dir / "run").string() + " --out " + (dir / "policy.hpp").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  cli::LoadedPolicy p = cli::load_run_policy(dir / "run", {}, "", cli::PolicyPreference::agent_file_first);
+  const int d = p.spec.obs_dim, a = p.spec.act_dim, n = 1000;
+  Rng rng(42);
+  nn::Matrix obs(d, n), act(a, n);
+  for (Eigen::Index k = 0; k < obs.size(); ++k) obs.data()[k] = static_cast<float>(rng.uniform(-3.0, 3.0));
+  p.agent->act(obs, act, /*deterministic=*/true);
+  {
+    std::string text;
+    char buf[64];
+    for (Eigen::Index k = 0; k < obs.size(); ++k) {
+      std::snprintf(buf, sizeof(buf), "%a\n", static_cast<double>(obs.data()[k]));
+      text += buf;
+    }
+    write_text(dir / "obs.txt", text);
+  }
+  write_text(dir / "main.cpp", R"(#include "policy.hpp"
+#include <cstdio>
+#include <cstdlib>
+int main(int, char** argv) {
+  std::FILE* f = std::fopen(argv[1], "r");
+  float obs[safesac_policy::kObsDim], action[safesac_policy::kActDim];
+  const int n = std::atoi(argv[2]);
+  for (int k = 0; k < n; ++k) {
+    for (int i = 0; i < safesac_policy::kObsDim; ++i) {
+      double v;
+      if (std::fscanf(f, "%la", &v) != 1) return 2;
+      obs[i] = static_cast<float>(v);
+    }
+    safesac_policy::act(obs, action);
+    for (int i = 0; i < safesac_policy::kActDim; ++i) std::printf("%a\n", static_cast<double>(action[i]));
+  }
+  return 0;
+}
+)");
+  r = run_command("c++ -std=c++17 -O1 -Wall -Wextra -Werror -I" + dir.string() + " " + (dir / "main.cpp").string() +
+                  " -o " + (dir / "policy_main").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_command((dir / "policy_main").string() + " " + (dir / "obs.txt").string() + " " + std::to_string(n));
+  ASSERT_EQ(r.exit_code, 0) << r.output.substr(0, 500);
+  const auto lines = split(r.output, '\n');
+  ASSERT_EQ(lines.size(), static_cast<size_t>(n * a));
+  double worst = 0.0;
+  for (int k = 0; k < n * a; ++k) worst = std::max(worst, std::abs(std::strtod(lines[k].c_str(), nullptr) - act.data()[k]));
+  EXPECT_LE(worst, 1e-5);
+  fs::remove_all(dir);
+}
+
+const std::vector<std::string> kBase = {"train.total_steps=600", "train.eval_every=600", "train.eval_episodes=1",
+                                        "train.warmup_steps=200", "train.update_after=200",
+                                        "train.replay_size=5000", "algo.batch_size=16"};
+
+std::vector<std::string> with(std::vector<std::string> keys, const std::vector<std::string>& more) {
+  keys.insert(keys.end(), more.begin(), more.end());
+  return keys;
+}
+
+TEST(Export, SacReluMatchesTheLibrary) {
+  check_export("export-relu", with(kBase, {"algo=sac", "env=pendulum_safe", "algo.actor_hidden=[32,32]"}));
+}
+
+TEST(Export, SafeSacEluOnNavigationMatchesTheLibrary) {
+  check_export("export-elu", with(kBase, {"algo=safesac", "env=point_goal1", "algo.activation=elu",
+                                          "algo.actor_hidden=[24,16,8]", "algo.critic_hidden=[16]",
+                                          "train.total_steps=400", "train.eval_every=400"}));
+}
+
+TEST(Export, TanhWithoutAgentFileUsesTheCheckpoint) {
+  const std::vector<std::string> keys =
+      with(kBase, {"algo=saclag", "env=cartpole_swingup_safe", "env.action_repeat=5", "algo.activation=tanh",
+                   "algo.actor_hidden=[16]"});
+  check_export("export-tanh", keys, /*drop_agent_file=*/true);
+}
+
+}  // namespace
+}  // namespace ss::test
