@@ -27,6 +27,7 @@ SacLag::SacLag(const SacLagConfig& cfg, const EnvSpec& spec, uint64_t seed)
       lcfg_(cfg),
       cost_critic_(spec.obs_dim, spec.act_dim, cfg.cost_critic, cfg.sac.batch_size, Pessimism::max, rng_),
       lambda_(cfg.lambda) {
+  cost_critic_.share_workspaces(critic_);  // their calls never interleave: one set of activation buffers
   const int b = cfg.sac.batch_size;
   target_qc_.resize(1, b);
   yc_.resize(1, b);

@@ -70,6 +70,7 @@ SafeSac::SafeSac(const SafeSacConfig& cfg, const EnvSpec& spec, uint64_t seed)
       diagnostics_rng_(derive_seed(seed, 7)),
       safety_critic_(spec.obs_dim, spec.act_dim, cfg.safety_critic, cfg.sac.batch_size, Pessimism::min, rng_),
       beta_multiplier_(cfg.beta_multiplier) {
+  safety_critic_.share_workspaces(critic_);  // their calls never interleave: one set of activation buffers
   if (cfg.safety_model == SafeSacConfig::SafetyModel::classifier)
     classifier_ = std::make_unique<SafetyClassifier>(spec.obs_dim, spec.act_dim, cfg.classifier,
                                                      cfg.sac.batch_size, rng_);

@@ -32,7 +32,6 @@ SafetyClassifier::SafetyClassifier(int obs_dim, int act_dim, const ClassifierCon
   nn::init_default(params_, rng);
   train_ws_ = nn::MlpWorkspace(shape, cfg.batch_size);
   label_ws_ = nn::MlpWorkspace(shape, label_batch);
-  batch_ = Batch(obs_dim, act_dim, cfg.batch_size);
   slots_.resize(cfg.batch_size);
   xa_.resize(obs_dim + act_dim, cfg.batch_size);
   labels_.resize(1, cfg.batch_size);
@@ -70,19 +69,19 @@ bool SafetyClassifier::train_step(const ReplayBuffer& replay, Rng& rng) {
   const bool balance = replay.num_unsafe() > 0;
   const int n_unsafe = balance ? static_cast<int>(std::lround(cfg_.unsafe_fraction * b)) : 0;
   for (int j = 0; j < b; ++j) slots_[j] = draw_training_slot(replay, rng, j < n_unsafe);
-  replay.gather(slots_.data(), batch_);
-  xa_.topRows(obs_dim_) = batch_.obs;
-  xa_.bottomRows(act_dim_) = batch_.act;
+  // [x; a] straight into the network input; the costs land in labels_ and become labels below.
+  replay.gather_obs_act(slots_.data(), b, xa_.data(), xa_.rows(), labels_.data());
   for (int j = 0; j < b; ++j) {
-    const bool unsafe = batch_.cost(0, j) > 0.0f;
+    const bool unsafe = labels_(0, j) > 0.0f;
     labels_(0, j) = unsafe ? 0.0f : 1.0f;
     weights_(0, j) = unsafe ? static_cast<float>(cfg_.unsafe_weight) : 1.0f;
   }
   const nn::Matrix& logits = nn::forward(params_, train_ws_, xa_);
   last_loss_ = nn::bce_with_logits(logits, labels_, weights_, grad_logits_);
   nn::backward(params_, train_ws_, grad_logits_, &grad_, nullptr);
-  if (!nn::all_finite(grad_)) return false;
-  adam_.step(params_, grad_);
+  const nn::GradStats stats = nn::grad_stats(grad_);
+  if (!stats.finite) return false;
+  adam_.step(params_, grad_, stats.norm);
   return true;
 }
 
@@ -90,12 +89,9 @@ void SafetyClassifier::log_prob_safe(nn::ConstMatrixRef xa, float p_min, const R
   const nn::Matrix& logits = nn::forward(params_, label_ws_, xa);
   const float shift = prior_shift(replay);
   const float floor = std::log(p_min);
-  for (Eigen::Index j = 0; j < logits.cols(); ++j) {
-    const float f = logits(0, j) + shift;
-    // log sigmoid(f), computed stably.
-    const float log_p = f >= 0 ? -std::log1p(std::exp(-f)) : f - std::log1p(std::exp(f));
-    out(0, j) = std::max(log_p, floor);
-  }
+  // log sigmoid(f) = -softplus(-f) = -(max(-f, 0) + log1p(exp(-|f|))), computed stably and vectorised.
+  const auto f = logits.array() + shift;
+  out.array() = (-((-f).max(0.0f) + (-f.abs()).exp().log1p())).max(floor);
 }
 
 void SafetyClassifier::score(const ReplayBuffer& replay, const std::vector<int64_t>& slots, float shift,
@@ -104,9 +100,7 @@ void SafetyClassifier::score(const ReplayBuffer& replay, const std::vector<int64
   const int b = cfg_.batch_size;
   for (size_t start = 0; start < slots.size(); start += b) {
     for (int j = 0; j < b; ++j) slots_[j] = slots[std::min(start + j, slots.size() - 1)];
-    replay.gather(slots_.data(), batch_);
-    xa_.topRows(obs_dim_) = batch_.obs;
-    xa_.bottomRows(act_dim_) = batch_.act;
+    replay.gather_obs_act(slots_.data(), b, xa_.data(), xa_.rows(), nullptr);
     const nn::Matrix& logits = nn::forward(params_, train_ws_, xa_);
     for (int j = 0; j < b && start + j < slots.size(); ++j) {
       const float f = logits(0, j) + shift;

@@ -68,7 +68,6 @@ class SafetyClassifier {
   nn::MlpParams params_, grad_;
   nn::Adam adam_;
   nn::MlpWorkspace train_ws_, label_ws_;
-  Batch batch_;
   std::vector<int64_t> slots_;
   nn::Matrix xa_, labels_, weights_, grad_logits_;
   double last_loss_ = 0.0;

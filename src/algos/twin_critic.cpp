@@ -18,8 +18,9 @@ nn::MlpShape critic_shape(int obs_dim, int act_dim, const CriticConfig& cfg) {
 }  // namespace
 
 TwinCritic::TwinCritic(int obs_dim, int act_dim, const CriticConfig& cfg, int batch, Pessimism pessimism, Rng& rng)
-    : obs_dim_(obs_dim), act_dim_(act_dim), pessimism_(pessimism) {
-  const nn::MlpShape shape = critic_shape(obs_dim, act_dim, cfg);
+    : obs_dim_(obs_dim), act_dim_(act_dim), pessimism_(pessimism), ws_(std::make_shared<Workspaces>()),
+      shape_(critic_shape(obs_dim, act_dim, cfg)), batch_(batch) {
+  const nn::MlpShape& shape = shape_;
   for (int k = 0; k < 2; ++k) {
     q_[k] = nn::MlpParams(shape);
     nn::init_default(q_[k], rng);
@@ -27,7 +28,7 @@ TwinCritic::TwinCritic(int obs_dim, int act_dim, const CriticConfig& cfg, int ba
     nn::copy_params(target_[k], q_[k]);
     grad_[k] = nn::MlpParams(shape);
     adam_[k] = nn::Adam(shape, cfg.adam);
-    ws_[k] = nn::MlpWorkspace(shape, batch);
+    ws_->net[k] = nn::MlpWorkspace(shape, batch);
     dout_[k].resize(1, batch);
     selected_[k].resize(batch);
     grad_sel_[k].resize(act_dim, batch);
@@ -43,8 +44,8 @@ void TwinCritic::combine(const nn::Matrix& a, const nn::Matrix& b, nn::Matrix& o
 }
 
 void TwinCritic::target_value(nn::ConstMatrixRef xa, nn::Matrix& out) {
-  const nn::Matrix& t1 = nn::forward(target_[0], ws_[0], xa);
-  const nn::Matrix& t2 = nn::forward(target_[1], ws_[1], xa);
+  const nn::Matrix& t1 = nn::forward(target_[0], ws_->net[0], xa);
+  const nn::Matrix& t2 = nn::forward(target_[1], ws_->net[1], xa);
   combine(t1, t2, out);
 }
 
@@ -54,7 +55,7 @@ bool TwinCritic::update(nn::ConstMatrixRef xa, nn::ConstMatrixRef y) {
   const float two_inv_b = 2.0f * inv_b;
   double loss = 0.0, mean = 0.0;
   for (int k = 0; k < 2; ++k) {
-    const nn::Matrix& q = nn::forward(q_[k], ws_[k], xa);
+    const nn::Matrix& q = nn::forward(q_[k], ws_->net[k], xa);
     // Loss mean_j (q_j - y_j)^2 and its gradient 2 (q_j - y_j) / B in one pass.
     double sq = 0.0, sum = 0.0;
     float* d = dout_[k].data();
@@ -66,7 +67,7 @@ bool TwinCritic::update(nn::ConstMatrixRef xa, nn::ConstMatrixRef y) {
     }
     loss += sq / static_cast<double>(B);
     mean += sum / static_cast<double>(B) * 0.5;
-    nn::backward(q_[k], ws_[k], dout_[k], &grad_[k], nullptr);
+    nn::backward(q_[k], ws_->net[k], dout_[k], &grad_[k], nullptr);
   }
   const nn::GradStats s0 = nn::grad_stats(grad_[0]), s1 = nn::grad_stats(grad_[1]);
   if (!s0.finite || !s1.finite) return false;
@@ -78,8 +79,8 @@ bool TwinCritic::update(nn::ConstMatrixRef xa, nn::ConstMatrixRef y) {
 }
 
 void TwinCritic::value_and_action_grad(nn::ConstMatrixRef xa, nn::Matrix& value, nn::Matrix& grad_action) {
-  const nn::Matrix& q1 = nn::forward(q_[0], ws_[0], xa);
-  const nn::Matrix& q2 = nn::forward(q_[1], ws_[1], xa);
+  const nn::Matrix& q1 = nn::forward(q_[0], ws_->net[0], xa);
+  const nn::Matrix& q2 = nn::forward(q_[1], ws_->net[1], xa);
   combine(q1, q2, value);
   // The gradient of min/max flows only into the critic that was selected for each sample (d value/dQ = 1
   // there, 0 for the other critic): each critic backpropagates just its selected samples, and only to the
@@ -92,9 +93,15 @@ void TwinCritic::value_and_action_grad(nn::ConstMatrixRef xa, nn::Matrix& value,
     selected_[k][count[k]++] = j;
   }
   for (int k = 0; k < 2; ++k) {
-    nn::backward_input(q_[k], ws_[k], ones_, selected_[k].data(), count[k], obs_dim_, grad_sel_[k].data(), act_dim_);
+    nn::backward_input(q_[k], ws_->net[k], ones_, selected_[k].data(), count[k], obs_dim_, grad_sel_[k].data(), act_dim_);
     for (int c = 0; c < count[k]; ++c) grad_action.col(selected_[k][c]) = grad_sel_[k].col(c);
   }
+}
+
+bool TwinCritic::share_workspaces(const TwinCritic& other) {
+  if (!(other.shape_ == shape_) || other.batch_ != batch_) return false;
+  ws_ = other.ws_;
+  return true;
 }
 
 void TwinCritic::update_targets(float tau) {

@@ -3,6 +3,7 @@
 // SafeSAC's safety critics and SAC-Lagrangian's cost critics. The pessimistic combination is the
 // minimum for values to be maximised (reward, log-safety) and the maximum for costs.
 #include <iosfwd>
+#include <memory>
 #include <vector>
 
 #include "core/rng.hpp"
@@ -33,6 +34,12 @@ class TwinCritic {
   void value_and_action_grad(nn::ConstMatrixRef xa, nn::Matrix& value, nn::Matrix& grad_action);
   void update_targets(float tau);
 
+  // Use `other`'s activation workspaces instead of this critic's own if both have the same architecture
+  // and batch size (returns whether they are shared). Every call of a TwinCritic consumes the activations
+  // it computes before it returns, so critics whose calls never interleave (SafeSAC's reward and safety
+  // critics, SAC-Lag's reward and cost critics) can share them: less memory, buffers that stay in cache.
+  bool share_workspaces(const TwinCritic& other);
+
   double last_loss() const { return last_loss_; }
   double last_mean() const { return last_mean_; }
 
@@ -46,10 +53,15 @@ class TwinCritic {
   Pessimism pessimism_;
   nn::MlpParams q_[2], target_[2], grad_[2];
   nn::Adam adam_[2];
-  // One workspace per critic, shared by its online and target network: every call consumes the
-  // activations it computes before returning (target_value() only needs the outputs), so the target
-  // passes need no activations of their own (half the memory traffic of separate workspaces).
-  nn::MlpWorkspace ws_[2];
+  // One workspace per critic, shared by its online and target network (target_value() only needs the
+  // outputs, so the target passes need no activations of their own), and possibly by another
+  // TwinCritic (share_workspaces).
+  struct Workspaces {
+    nn::MlpWorkspace net[2];
+  };
+  std::shared_ptr<Workspaces> ws_;
+  nn::MlpShape shape_;
+  int batch_;
   nn::Matrix dout_[2];
   // value_and_action_grad: the samples for which critic k is the pessimistic one, d value/dQ_k = 1 for
   // them, and dQ_k/da of those samples (compact, A x count).

@@ -23,6 +23,7 @@
 #include "nn/gemm_kernel.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 
 #include "nn/parallel.hpp"
@@ -164,6 +165,50 @@ struct EpiActGrad {
   }
 };
 
+// ---- transposition ---------------------------------------------------------------------------------
+inline void transpose16(__m512 r[16]) {
+  __m512 t[16], u[16];
+  for (int i = 0; i < 8; ++i) {
+    t[2 * i] = _mm512_unpacklo_ps(r[2 * i], r[2 * i + 1]);
+    t[2 * i + 1] = _mm512_unpackhi_ps(r[2 * i], r[2 * i + 1]);
+  }
+  for (int i = 0; i < 4; ++i) {
+    u[4 * i + 0] = _mm512_shuffle_ps(t[4 * i + 0], t[4 * i + 2], _MM_SHUFFLE(1, 0, 1, 0));
+    u[4 * i + 1] = _mm512_shuffle_ps(t[4 * i + 0], t[4 * i + 2], _MM_SHUFFLE(3, 2, 3, 2));
+    u[4 * i + 2] = _mm512_shuffle_ps(t[4 * i + 1], t[4 * i + 3], _MM_SHUFFLE(1, 0, 1, 0));
+    u[4 * i + 3] = _mm512_shuffle_ps(t[4 * i + 1], t[4 * i + 3], _MM_SHUFFLE(3, 2, 3, 2));
+  }
+  // u[4q + s] holds, in 128-bit lane l, elements (row 4l' ... ) of 4x4 block (q, l); gather lanes.
+  for (int s = 0; s < 4; ++s) {
+    t[s] = _mm512_shuffle_f32x4(u[s], u[4 + s], 0x88);
+    t[4 + s] = _mm512_shuffle_f32x4(u[s], u[4 + s], 0xdd);
+    t[8 + s] = _mm512_shuffle_f32x4(u[8 + s], u[12 + s], 0x88);
+    t[12 + s] = _mm512_shuffle_f32x4(u[8 + s], u[12 + s], 0xdd);
+  }
+  for (int s = 0; s < 8; ++s) {
+    r[s] = _mm512_shuffle_f32x4(t[s], t[8 + s], 0x88);
+    r[8 + s] = _mm512_shuffle_f32x4(t[s], t[8 + s], 0xdd);
+  }
+}
+
+// dst (rows x cols, column-major, leading dimension ldd) = src^T, src (cols x rows, column-major, ld lds).
+void transpose(Index rows, Index cols, const float* src, Index lds, float* dst, Index ldd) {
+  Index i0 = 0;
+  for (; i0 + 16 <= rows; i0 += 16) {
+    Index p0 = 0;
+    for (; p0 + 16 <= cols; p0 += 16) {
+      __m512 r[16];
+      for (int q = 0; q < 16; ++q) r[q] = _mm512_loadu_ps(src + (i0 + q) * lds + p0);
+      transpose16(r);
+      for (int q = 0; q < 16; ++q) _mm512_storeu_ps(dst + (p0 + q) * ldd + i0, r[q]);
+    }
+    for (; p0 < cols; ++p0)
+      for (Index i = i0; i < i0 + 16; ++i) dst[p0 * ldd + i] = src[i * lds + p0];
+  }
+  for (Index i = i0; i < rows; ++i)
+    for (Index p = 0; p < cols; ++p) dst[p * ldd + i] = src[i * lds + p];
+}
+
 // ---- broadcast kernel ------------------------------------------------------------------------------
 // One MV x NR tile: acc = A(rows, 0:k) * B(0:k, cols); a at (i0, 0), b at (0, j0).
 // BT = false: B(p, j) = b[p + j * ldb];  BT = true: B(p, j) = b[p * ldb + j].
@@ -245,11 +290,19 @@ struct BcastArgs {
   Index ldb;
   float* c;
   Index ldc;
+  // op(A) = A^T: `a` is scratch (m x k, lda = m) that each row tile first fills from the columns of
+  // a_src (k x m, leading dimension lda_src), so that the transposed slab is cache-hot when used.
+  const float* a_src = nullptr;
+  Index lda_src = 0;
 };
 
 // Row tiles [t_begin, t_end). Columns in blocks whose B slice stays in L2 (k * nc floats <= 128 Ki).
 template <bool BT, class Epi>
 void bcast_rows(const BcastArgs& g, const Epi& epi, Index t_begin, Index t_end) {
+  if (g.a_src) {
+    const Index i0 = t_begin * kTileRows, i1 = std::min(g.m, t_end * kTileRows);
+    transpose(i1 - i0, g.k, g.a_src + i0 * g.lda_src, g.lda_src, const_cast<float*>(g.a) + i0, g.lda);
+  }
   const Index nc = std::max<Index>(kNR, (131072 / std::max<Index>(g.k, 1)) / kNR * kNR);
   for (Index jc = 0; jc < g.n; jc += nc) {
     const Index jc_end = std::min(g.n, jc + nc);
@@ -264,16 +317,18 @@ void bcast_rows(const BcastArgs& g, const Epi& epi, Index t_begin, Index t_end) 
   }
 }
 
+// Row tiles handed out one at a time to whichever thread asks next: a thread that is descheduled (shared
+// machine) holds up at most the tile it is computing. Which thread computes a tile does not change its
+// values, so the result is the same for any number of threads and any schedule.
 template <bool BT, class Epi>
 struct BcastJob {
   const BcastArgs* g;
   const Epi* epi;
   Index tiles;
-  int parts;
-  static void run(void* self, int part) {
-    const auto* j = static_cast<const BcastJob*>(self);
-    const Index t0 = j->tiles * part / j->parts, t1 = j->tiles * (part + 1) / j->parts;
-    bcast_rows<BT>(*j->g, *j->epi, t0, t1);
+  std::atomic<Index> next{0};
+  static void run(void* self, int) {
+    auto* j = static_cast<BcastJob*>(self);
+    for (Index t; (t = j->next.fetch_add(1, std::memory_order_relaxed)) < j->tiles;) bcast_rows<BT>(*j->g, *j->epi, t, t + 1);
   }
 };
 
@@ -282,8 +337,10 @@ void bcast(const BcastArgs& g, const Epi& epi) {
   const Index tiles = (g.m + kTileRows - 1) / kTileRows;
   const int threads = num_threads();
   if (threads > 1 && tiles >= 2 && static_cast<double>(g.m) * g.n * g.k >= kParallelMacs) {
-    BcastJob<BT, Epi> job{&g, &epi, tiles, static_cast<int>(std::min<Index>(threads, tiles))};
-    parallel_run(job.parts, &BcastJob<BT, Epi>::run, &job);
+    BcastJob<BT, Epi> job{&g, &epi, tiles};
+    parallel_run(static_cast<int>(std::min<Index>(threads, tiles)), &BcastJob<BT, Epi>::run, &job);
+  } else if (g.a_src) {
+    for (Index t = 0; t < tiles; ++t) bcast_rows<BT>(g, epi, t, t + 1);  // transpose a slab, use it at once
   } else {
     bcast_rows<BT>(g, epi, 0, tiles);
   }
@@ -404,50 +461,6 @@ void dot(Index m, Index n, Index k, const float* at, Index ldat, const float* b,
   }
 }
 
-// ---- transposition ---------------------------------------------------------------------------------
-inline void transpose16(__m512 r[16]) {
-  __m512 t[16], u[16];
-  for (int i = 0; i < 8; ++i) {
-    t[2 * i] = _mm512_unpacklo_ps(r[2 * i], r[2 * i + 1]);
-    t[2 * i + 1] = _mm512_unpackhi_ps(r[2 * i], r[2 * i + 1]);
-  }
-  for (int i = 0; i < 4; ++i) {
-    u[4 * i + 0] = _mm512_shuffle_ps(t[4 * i + 0], t[4 * i + 2], _MM_SHUFFLE(1, 0, 1, 0));
-    u[4 * i + 1] = _mm512_shuffle_ps(t[4 * i + 0], t[4 * i + 2], _MM_SHUFFLE(3, 2, 3, 2));
-    u[4 * i + 2] = _mm512_shuffle_ps(t[4 * i + 1], t[4 * i + 3], _MM_SHUFFLE(1, 0, 1, 0));
-    u[4 * i + 3] = _mm512_shuffle_ps(t[4 * i + 1], t[4 * i + 3], _MM_SHUFFLE(3, 2, 3, 2));
-  }
-  // u[4q + s] holds, in 128-bit lane l, elements (row 4l' ... ) of 4x4 block (q, l); gather lanes.
-  for (int s = 0; s < 4; ++s) {
-    t[s] = _mm512_shuffle_f32x4(u[s], u[4 + s], 0x88);
-    t[4 + s] = _mm512_shuffle_f32x4(u[s], u[4 + s], 0xdd);
-    t[8 + s] = _mm512_shuffle_f32x4(u[8 + s], u[12 + s], 0x88);
-    t[12 + s] = _mm512_shuffle_f32x4(u[8 + s], u[12 + s], 0xdd);
-  }
-  for (int s = 0; s < 8; ++s) {
-    r[s] = _mm512_shuffle_f32x4(t[s], t[8 + s], 0x88);
-    r[8 + s] = _mm512_shuffle_f32x4(t[s], t[8 + s], 0xdd);
-  }
-}
-
-// dst (rows x cols, column-major, ld = rows) = src^T, src (cols x rows, column-major, ld = lds).
-void transpose(Index rows, Index cols, const float* src, Index lds, float* dst) {
-  Index i0 = 0;
-  for (; i0 + 16 <= rows; i0 += 16) {
-    Index p0 = 0;
-    for (; p0 + 16 <= cols; p0 += 16) {
-      __m512 r[16];
-      for (int q = 0; q < 16; ++q) r[q] = _mm512_loadu_ps(src + (i0 + q) * lds + p0);
-      transpose16(r);
-      for (int q = 0; q < 16; ++q) _mm512_storeu_ps(dst + (p0 + q) * rows + i0, r[q]);
-    }
-    for (; p0 < cols; ++p0)
-      for (Index i = i0; i < i0 + 16; ++i) dst[p0 * rows + i] = src[i * lds + p0];
-  }
-  for (Index i = i0; i < rows; ++i)
-    for (Index p = 0; p < cols; ++p) dst[p * rows + i] = src[i * lds + p];
-}
-
 }  // namespace
 
 void gemm_direct(bool trans_a, bool trans_b, Index m, Index n, Index k, float alpha, const float* a, Index lda,
@@ -480,14 +493,13 @@ void gemm_direct(bool trans_a, bool trans_b, Index m, Index n, Index k, float al
       return;
     }
   }
-  const float* ap = a;
-  Index ldap = lda;
+  BcastArgs g{m, n, k, a, lda, b, ldb, c, ldc};
   if (trans_a) {
-    transpose(m, k, a, lda, scratch);
-    ap = scratch;
-    ldap = m;
+    g.a = scratch;
+    g.lda = m;
+    g.a_src = a;
+    g.lda_src = lda;
   }
-  const BcastArgs g{m, n, k, ap, ldap, b, ldb, c, ldc};
   if (trans_b)
     bcast_dispatch<true>(g, alpha, beta, epi);
   else

@@ -41,7 +41,10 @@ class Pool {
       stop_.store(false, std::memory_order_relaxed);
     }
     size_ = n;
-    for (int w = 1; w < n; ++w) workers_.emplace_back([this, w] { work(w); });
+    // A worker waits for the generation after the current one, read here and not when the thread first
+    // runs: a run() issued before the new thread is scheduled must not be missed.
+    const uint32_t current = generation_.load(std::memory_order_acquire);
+    for (int w = 1; w < n; ++w) workers_.emplace_back([this, w, current] { work(w, current); });
   }
 
   void run(int parts, void (*fn)(void*, int), void* ctx) {
@@ -67,8 +70,7 @@ class Pool {
   }
 
  private:
-  void work(int index) {
-    uint32_t seen = generation_.load(std::memory_order_acquire);
+  void work(int index, uint32_t seen) {
     for (;;) {
       uint32_t g;
       int spins = 0;

@@ -70,6 +70,9 @@ class ReplayBuffer {
   void sample(Rng& rng, Batch& out) const;
   // Copies the transitions at `indices` (slot numbers in [0, size())) into `out`.
   void gather(const int64_t* indices, Batch& out) const;
+  // Only [obs; act] of the n transitions at `indices`, as the columns of xa ((obs_dim + act_dim) x n,
+  // leading dimension ld), and their costs into cost[0..n) (if not null).
+  void gather_obs_act(const int64_t* indices, int n, float* xa, int64_t ld, float* cost) const;
   // Slot of a uniformly drawn unsafe transition; requires num_unsafe() > 0.
   int64_t sample_unsafe_index(Rng& rng) const { return unsafe_[rng.below(unsafe_.size())]; }
 
@@ -82,6 +85,7 @@ class ReplayBuffer {
  private:
   void forget_unsafe(int64_t slot);
   void copy_column(int64_t slot, Batch& out, int j) const;
+  void prefetch_slot(int64_t slot) const;
 
   int obs_dim_, act_dim_;
   int64_t capacity_, size_ = 0, next_ = 0;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/rng.hpp"
+#include "nn/parallel.hpp"
 #include "rl/progress.hpp"
 #include "rl/replay_buffer.hpp"
 #include "rl/vec_env.hpp"
@@ -25,6 +26,9 @@ void add_trainer_keys(Schema& s) {
   s.string("train.progress", "auto", {"auto", "live", "plain", "off"}, "progress display");
   s.integer("train.checkpoint_every", 50000, 0, 1e12,
             "env steps between checkpoints (0: only at the end); one is always written at the end");
+  s.integer("train.threads", 1, 1, 8,
+            "threads of the NN engine: large products are split by rows (results are bit-identical for any "
+            "value; pays only at 128+ wide networks on idle cores, see docs/performance.md)");
 }
 
 TrainerConfig trainer_config_from(const Config& cfg) {
@@ -40,6 +44,8 @@ TrainerConfig trainer_config_from(const Config& cfg) {
   t.seed = static_cast<uint64_t>(cfg.get_int("seed"));
   t.progress = cfg.get_string("train.progress");
   t.checkpoint_every = cfg.has("train.checkpoint_every") ? cfg.get_int("train.checkpoint_every") : 50000;
+  // The engine's thread count is process-wide (nn/parallel.hpp); it changes speed, never results.
+  nn::set_num_threads(cfg.has("train.threads") ? static_cast<int>(cfg.get_int("train.threads")) : 1);
   return t;
 }
 
