@@ -116,12 +116,15 @@ void run_bench(const BenchArgs& args) {
   std::vector<bench::UpdateResult> results;
   std::map<std::string, double> sac_cpu;  // size key -> SAC cpu_min (1 thread)
   std::map<std::string, double> wall1;    // algo/size key -> wall_min on 1 thread
+  std::map<std::string, double> sac_macs; // size key -> SAC MACs per update
   json updates = json::array();
+  std::string group_name = "main";  // "main": the per-size groups the targets are read from
   auto report = [&](const bench::UpdateResult& r) {
     const std::string key = size_key(r.c), akey = r.c.algo + "/" + key;
     double ratio = 0.0, speedup = 0.0;
     if (r.threads == 1) {
       if (r.c.algo == "sac") sac_cpu[key] = r.timing.cpu_min;
+      if (r.c.algo == "sac") sac_macs[key] = r.macs;
       wall1[akey] = r.timing.wall_min;
       if (sac_cpu.count(key)) ratio = r.timing.cpu_min / sac_cpu[key];
     } else if (wall1.count(akey)) {
@@ -143,7 +146,8 @@ void run_bench(const BenchArgs& args) {
     json terms = json::array();
     for (const auto& term : r.arithmetic.terms)
       terms.push_back({{"gemm", term.shape.str()}, {"count", term.count}, {"what", term.what}});
-    updates.push_back({{"algo", r.c.algo},
+    updates.push_back({{"group", group_name},
+                       {"algo", r.c.algo},
                        {"env", r.c.env},
                        {"obs_dim", r.obs_dim},
                        {"act_dim", r.act_dim},
@@ -158,6 +162,7 @@ void run_bench(const BenchArgs& args) {
                        {"efficiency", r.efficiency},
                        {"efficiency_vs_best_gemm", eff_best},
                        {"ratio_to_sac", ratio},
+                       {"mac_ratio_to_sac", sac_macs.count(key) ? r.macs / sac_macs[key] : 0.0},
                        {"wall_speedup_vs_1_thread", speedup},
                        {"safety_term_active", r.safety_term_active},
                        {"gemms", terms}});
@@ -194,6 +199,7 @@ void run_bench(const BenchArgs& args) {
       }
     print_rule();
     if (bench::threads_supported()) {
+      group_name = "threads";
       std::printf("two threads (nn::set_num_threads(2), i.e. train.threads=2): large products split by rows\n");
       for (const std::string& env : envs)
         for (const Size& s : {Size{128, 256}, Size{256, 256}})
@@ -216,15 +222,18 @@ void run_bench(const BenchArgs& args) {
       if (++col % 5 == 0) std::printf("\n");
     }
     if (col % 5) std::printf("\n");
-    for (const auto& r : results) {
-      if (r.threads != 1) continue;
-      const std::string where = fmt::format("{} {}x{}/batch {}", r.c.env, r.c.hidden, r.c.hidden, r.c.batch);
-      if (r.c.algo == "sac" && r.c.hidden == 256 && r.c.batch == 256)
-        target("SAC update efficiency, " + where, r.efficiency, 0.5, true);
-      if (r.c.algo == "sac" && r.c.hidden == 64 && r.c.batch == 100)
-        target("SAC update efficiency, " + where, r.efficiency, 0.35, true);
-      if (r.c.algo == "safesac" && sac_cpu.count(size_key(r.c)))
-        target("SafeSAC / SAC update time, " + where, r.timing.cpu_min / sac_cpu[size_key(r.c)], 1.8, false);
+    for (const auto& u : updates) {
+      if (u["group"] != "main") continue;
+      const std::string where = fmt::format("{} {}x{}/batch {}", u["env"].get<std::string>(), u["hidden"].get<int>(),
+                                            u["hidden"].get<int>(), u["batch"].get<int>());
+      const std::string algo = u["algo"];
+      if (algo == "sac" && u["hidden"] == 256 && u["batch"] == 256)
+        target("SAC update efficiency, " + where, u["efficiency"], 0.5, true);
+      if (algo == "sac" && u["hidden"] == 64 && u["batch"] == 100)
+        target("SAC update efficiency, " + where, u["efficiency"], 0.35, true);
+      if (algo == "safesac")
+        target(fmt::format("SafeSAC / SAC update time, {} (MACs: x{:.2f})", where, u["mac_ratio_to_sac"].get<double>()),
+               u["ratio_to_sac"], 1.8, false);
     }
   }
 
@@ -291,7 +300,7 @@ void run_bench(const BenchArgs& args) {
   if (!targets.empty()) {
     std::printf("\ntargets\n");
     for (const auto& t : targets)
-      std::printf("  %-62s %8.3f %s %6.2f  %s\n", t["target"].get<std::string>().c_str(), t["value"].get<double>(),
+      std::printf("  %-72s %8.3f %s %6.2f  %s\n", t["target"].get<std::string>().c_str(), t["value"].get<double>(),
                   t["at_least"].get<bool>() ? ">=" : "<=",
                   t["limit"].get<double>(), t["met"].get<bool>() ? "met" : "NOT MET");
   }

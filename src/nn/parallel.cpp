@@ -17,10 +17,15 @@ namespace ss::nn {
 
 namespace {
 
-// A fork/join pool: the caller bumps `generation`; every worker runs its part and decrements `pending`.
-// Waiting spins briefly (a training loop issues products back to back) and then sleeps on the atomic
-// (futex), so idle workers cost nothing on a shared machine.
+// A fork/join pool. The caller publishes a job (fn, ctx), marks every worker `assigned` and bumps
+// `generation`; a worker that wakes up claims its assignment (assigned -> claimed), runs fn and reports
+// `done`. fn takes work from a shared queue until it is empty, so when the caller's own fn(ctx, 0)
+// returns all work is finished or in progress: the caller then withdraws the assignment of every worker
+// that has not started yet (assigned -> cancelled) and waits only for the ones that did. A worker that
+// the OS has not scheduled (a busy shared machine) therefore costs nothing instead of stalling the
+// product. Waiting spins briefly (products come back to back) and then sleeps on the atomic (futex).
 constexpr int kSpins = 4000;
+enum WorkerState : int { kIdle = 0, kAssigned = 1, kClaimed = 2, kDone = 3, kCancelled = 4 };
 
 class Pool {
  public:
@@ -41,6 +46,7 @@ class Pool {
       stop_.store(false, std::memory_order_relaxed);
     }
     size_ = n;
+    for (auto& st : state_) st.store(kIdle, std::memory_order_relaxed);
     // A worker waits for the generation after the current one, read here and not when the thread first
     // runs: a run() issued before the new thread is scheduled must not be missed.
     const uint32_t current = generation_.load(std::memory_order_acquire);
@@ -50,22 +56,27 @@ class Pool {
   void run(int parts, void (*fn)(void*, int), void* ctx) {
     parts = std::min(parts, size_);
     if (parts <= 1) {
-      for (int p = 0; p < parts; ++p) fn(ctx, p);
+      if (parts == 1) fn(ctx, 0);
       return;
     }
     fn_ = fn;
     ctx_ = ctx;
     parts_ = parts;
-    pending_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
+    const int workers = static_cast<int>(workers_.size());
+    for (int w = 1; w <= workers; ++w) state_[w].store(kAssigned, std::memory_order_release);
     generation_.fetch_add(1, std::memory_order_release);
     generation_.notify_all();
     fn(ctx, 0);
-    int spins = 0;
-    for (int p; (p = pending_.load(std::memory_order_acquire)) != 0;) {
-      if (++spins < kSpins)
-        SS_PAUSE();
-      else
-        pending_.wait(p, std::memory_order_acquire);
+    for (int w = 1; w <= workers; ++w) {
+      int expected = kAssigned;
+      if (state_[w].compare_exchange_strong(expected, kCancelled, std::memory_order_acq_rel)) continue;
+      int spins = 0;
+      for (int v; (v = state_[w].load(std::memory_order_acquire)) != kDone;) {
+        if (++spins < kSpins)
+          SS_PAUSE();
+        else
+          state_[w].wait(v, std::memory_order_acquire);
+      }
     }
   }
 
@@ -82,15 +93,18 @@ class Pool {
       }
       seen = g;
       if (stop_.load(std::memory_order_relaxed)) return;
+      int expected = kAssigned;
+      if (!state_[index].compare_exchange_strong(expected, kClaimed, std::memory_order_acq_rel)) continue;
       if (index < parts_) fn_(ctx_, index);
-      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) pending_.notify_one();
+      state_[index].store(kDone, std::memory_order_release);
+      state_[index].notify_one();
     }
   }
 
   int size_ = 1;
   std::vector<std::thread> workers_;
   std::atomic<uint32_t> generation_{0};
-  std::atomic<int> pending_{0};
+  std::atomic<int> state_[9] = {};  // per worker (index 1..8)
   std::atomic<bool> stop_{false};
   void (*fn_)(void*, int) = nullptr;
   void* ctx_ = nullptr;

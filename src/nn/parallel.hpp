@@ -13,12 +13,15 @@ int num_threads();
 
 namespace detail {
 
-// Products below this many MACs stay on the calling thread (measured: a fork/join costs a few
-// microseconds, a 64x64x100 product about as much).
-constexpr double kParallelMacs = 1.5e6;
+// Products below this many MACs stay on the calling thread. Measured in full updates: splitting the
+// 128x256x128 products (4.2 M MACs, ~20 us) of 128-wide networks made updates slower (x0.7-0.8, the
+// fork/join and the shared L2 traffic cost more than the halved arithmetic), the 256^3 ones pay.
+constexpr double kParallelMacs = 8e6;
 
-// Runs fn(ctx, part) for part in [0, parts) with parts <= num_threads(); part 0 on the calling thread.
-// Returns when all parts are done.
+// Work sharing: fn(ctx, part) must take work from a queue shared through ctx until it is empty. Part 0
+// runs on the calling thread, parts 1..parts-1 (parts <= num_threads()) on workers that are awake in
+// time: when part 0 returns, workers that have not started are skipped and those that have are awaited.
+// Returns when all work is done.
 void parallel_run(int parts, void (*fn)(void* ctx, int part), void* ctx);
 
 }  // namespace detail

@@ -52,9 +52,10 @@ void ReplayBuffer::add(const float* obs, const float* act, double reward, double
 }
 
 namespace {
-// A few floats: an inline (vectorised for long rows) copy instead of a memcpy call per field.
+// memcpy per field: measured faster than an inlined loop or Eigen copy, with or without software
+// prefetching (the random rows' cache misses overlap by themselves), for 3 and 60 floats alike.
 inline void copy_floats(float* __restrict dst, const float* __restrict src, int n) {
-  Eigen::Map<Eigen::VectorXf>(dst, n) = Eigen::Map<const Eigen::VectorXf>(src, n);
+  std::memcpy(dst, src, sizeof(float) * static_cast<size_t>(n));
 }
 }  // namespace
 
@@ -67,57 +68,17 @@ void ReplayBuffer::copy_column(int64_t slot, Batch& out, int j) const {
   out.terminated(0, j) = terminated_[slot] ? 1.0f : 0.0f;
 }
 
-namespace {
-// Transitions are drawn at random from a buffer far larger than the caches: the rows of the transition
-// kPrefetch draws ahead are requested while the current one is copied (indices are drawn in the same
-// order as without prefetching).
-constexpr int kPrefetch = 8;
-inline void prefetch(const void* p) { __builtin_prefetch(p, 0, 1); }
-}  // namespace
-
-void ReplayBuffer::prefetch_slot(int64_t slot) const {
-  prefetch(&obs_[slot * obs_dim_]);
-  prefetch(&obs_[slot * obs_dim_ + obs_dim_ - 1]);
-  prefetch(&act_[slot * act_dim_]);
-  prefetch(&next_obs_[slot * obs_dim_]);
-  prefetch(&next_obs_[slot * obs_dim_ + obs_dim_ - 1]);
-  prefetch(&reward_[slot]);
-  prefetch(&cost_[slot]);
-  prefetch(&terminated_[slot]);
-}
-
 void ReplayBuffer::sample(Rng& rng, Batch& out) const {
-  const int n = out.size();
-  int64_t ring[kPrefetch];
-  const int ahead = std::min(n, kPrefetch);
-  for (int j = 0; j < ahead; ++j) {
-    ring[j] = static_cast<int64_t>(rng.below(static_cast<uint64_t>(size_)));
-    prefetch_slot(ring[j]);
-  }
-  for (int j = 0; j < n; ++j) {
-    const int64_t slot = ring[j % kPrefetch];
-    if (j + kPrefetch < n) {
-      const int64_t next = static_cast<int64_t>(rng.below(static_cast<uint64_t>(size_)));
-      ring[j % kPrefetch] = next;
-      prefetch_slot(next);
-    }
-    copy_column(slot, out, j);
-  }
+  for (int j = 0; j < out.size(); ++j)
+    copy_column(static_cast<int64_t>(rng.below(static_cast<uint64_t>(size_))), out, j);
 }
 
 void ReplayBuffer::gather(const int64_t* indices, Batch& out) const {
-  const int n = out.size();
-  for (int j = 0; j < std::min(n, kPrefetch); ++j) prefetch_slot(indices[j]);
-  for (int j = 0; j < n; ++j) {
-    if (j + kPrefetch < n) prefetch_slot(indices[j + kPrefetch]);
-    copy_column(indices[j], out, j);
-  }
+  for (int j = 0; j < out.size(); ++j) copy_column(indices[j], out, j);
 }
 
 void ReplayBuffer::gather_obs_act(const int64_t* indices, int n, float* xa, int64_t ld, float* cost) const {
-  for (int j = 0; j < std::min(n, kPrefetch); ++j) prefetch_slot(indices[j]);
   for (int j = 0; j < n; ++j) {
-    if (j + kPrefetch < n) prefetch_slot(indices[j + kPrefetch]);
     const int64_t slot = indices[j];
     float* col = xa + static_cast<int64_t>(j) * ld;
     copy_floats(col, &obs_[slot * obs_dim_], obs_dim_);

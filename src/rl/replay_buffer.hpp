@@ -85,7 +85,6 @@ class ReplayBuffer {
  private:
   void forget_unsafe(int64_t slot);
   void copy_column(int64_t slot, Batch& out, int j) const;
-  void prefetch_slot(int64_t slot) const;
 
   int obs_dim_, act_dim_;
   int64_t capacity_, size_ = 0, next_ = 0;

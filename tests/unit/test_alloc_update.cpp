@@ -286,7 +286,7 @@ TEST(AllocUpdate, FullUpdatesDoNotAllocateWithWorkerThreads) { expect_no_allocat
 // The engine splits large products by rows and computes each element identically on any thread: the
 // complete learner state after a few updates is bit-identical with 1 and 2 threads.
 TEST(AllocUpdate, WorkerThreadsDoNotChangeResults) {
-  for (const Case& c : {Case{"safesac", 60, 2, 256, 256}, Case{"sac", 3, 1, 128, 128}}) {
+  for (const Case& c : {Case{"safesac", 60, 2, 256, 256}, Case{"sac", 3, 1, 256, 128}}) {
     std::string states[2];
     for (int t = 0; t < 2; ++t) {
       nn::set_num_threads(t + 1);
