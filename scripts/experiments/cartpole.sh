@@ -13,7 +13,8 @@ run() {  # name, then overrides
 }
 case "${3:-all}" in
   unconstrained|all)
-    run balance-sac algo=sac env=cartpole_balance train.total_steps=50000 train.eval_every=10000
+    run balance-sac algo=sac env=cartpole_balance train.total_steps=50000 train.eval_every=10000 \
+      algo.actor_hidden=[128,128] algo.critic_hidden=[128,128]
     run swingup-sac algo=sac env=cartpole_swingup ;;&
   safe|all)
     run safe-sac algo=sac env=cartpole_swingup_safe

@@ -20,6 +20,9 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
   s.real("algo.pid_ki", 0.01, 0.0, 1e6, "PID form: integral gain");
   s.real("algo.pid_kd", 0.0, 0.0, 1e6, "PID form: derivative gain (on cost increase, relative to the budget)");
   s.integer("algo.cost_window", 10, 1, 100000, "episodes averaged for the recent episodic cost Jc");
+  s.real("algo.budget_start", -1.0, -1.0, 1e9,
+         "budget at the first episode, annealed linearly to the budget over algo.budget_anneal_episodes (-1: no annealing)");
+  s.integer("algo.budget_anneal_episodes", 0, 0, 1e9, "episodes over which the budget falls from budget_start");
 }
 
 MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p, double env_budget) {
@@ -34,6 +37,9 @@ MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p,
   const double budget = cfg.get_real("algo.budget");
   m.budget = budget < 0 ? env_budget : budget;
   m.window = static_cast<int>(cfg.get_int("algo.cost_window"));
+  const double start = cfg.get_real("algo.budget_start");
+  m.budget_start = start < 0 ? m.budget : start;
+  m.anneal_episodes = static_cast<int>(cfg.get_int("algo.budget_anneal_episodes"));
   return m;
 }
 
@@ -48,17 +54,25 @@ double CostMultiplier::recent_cost() const {
   return s / static_cast<double>(recent_.size());
 }
 
+double CostMultiplier::current_budget() const {
+  if (cfg_.anneal_episodes <= 0 || episodes_ >= cfg_.anneal_episodes) return cfg_.budget;
+  const double progress = static_cast<double>(episodes_) / cfg_.anneal_episodes;
+  return cfg_.budget_start + (cfg_.budget - cfg_.budget_start) * progress;
+}
+
 void CostMultiplier::on_episode_end(double episode_cost) {
   recent_.push_back(episode_cost);
   while (static_cast<int>(recent_.size()) > cfg_.window) recent_.pop_front();
   const double jc = recent_cost();
+  const double budget = current_budget();
+  ++episodes_;
   // Relative to the budget, so one learning rate serves budgets of 1 and of 25 alike.
-  const double error = (jc - cfg_.budget) / std::max(cfg_.budget, 1.0);
+  const double error = (jc - budget) / std::max(budget, 1.0);
   if (cfg_.form == MultiplierConfig::Form::plain) {
     value_ = value_ + cfg_.lr * error;
   } else {
     integral_ = std::max(0.0, integral_ + cfg_.ki * error);
-    const double derivative = std::max(0.0, jc - previous_cost_) / std::max(cfg_.budget, 1.0);
+    const double derivative = std::max(0.0, jc - previous_cost_) / std::max(budget, 1.0);
     value_ = cfg_.kp * error + integral_ + cfg_.kd * derivative;
   }
   value_ = std::clamp(value_, 0.0, cfg_.max_value);
@@ -72,6 +86,7 @@ void CostMultiplier::save(std::ostream& out) const {
   const int64_t n = static_cast<int64_t>(recent_.size());
   write_pod(out, n);
   for (double c : recent_) write_pod(out, c);
+  write_pod(out, episodes_);
 }
 
 void CostMultiplier::load(std::istream& in) {
@@ -88,6 +103,10 @@ void CostMultiplier::load(std::istream& in) {
     read_pod(in, c);
     recent.push_back(c);
   }
+  int64_t episodes;
+  read_pod(in, episodes);
+  if (episodes < 0) throw std::runtime_error("checkpoint: corrupt multiplier episode count");
+  episodes_ = episodes;
   value_ = value;
   integral_ = integral;
   previous_cost_ = previous;

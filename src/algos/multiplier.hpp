@@ -4,6 +4,11 @@
 // (Stooke et al. 2020): lambda = max(0, kp e + I + kd max(0, Jc - Jc_prev) / d'), I <- max(0, I + ki e),
 // with e = (Jc - d) / d', d' = max(d, 1), and Jc the mean cost of the last `window` training episodes
 // of the learning policy (warm-up episodes of random actions are not reported).
+// Optionally the budget is annealed: it starts at `budget_start` and falls linearly to `budget` over the
+// first `anneal_episodes` reported episodes, so that an agent first learns the task with a loose
+// constraint and tightens it gradually, instead of freezing under a multiplier that the first,
+// unavoidably costly episodes drove high (measured on cartpole_swingup_safe, docs/results.md).
+#include <cstdint>
 #include <deque>
 #include <iosfwd>
 #include <string>
@@ -19,6 +24,8 @@ struct MultiplierConfig {
   double kp = 0.0, ki = 0.01, kd = 0.0;  // PID form
   double max_value = 1e3;
   double budget = 25.0;
+  double budget_start = 25.0;  // = budget: no annealing
+  int anneal_episodes = 0;
   int window = 10;
 };
 
@@ -32,6 +39,7 @@ class CostMultiplier {
   explicit CostMultiplier(const MultiplierConfig& cfg);
   double value() const { return value_; }
   double recent_cost() const;  // mean episodic cost over the window (NaN before any episode)
+  double current_budget() const;  // the budget in force now (annealed, then cfg.budget)
   void on_episode_end(double episode_cost);
 
   void save(std::ostream& out) const;
@@ -41,6 +49,7 @@ class CostMultiplier {
   MultiplierConfig cfg_;
   double value_, integral_ = 0.0, previous_cost_ = 0.0;
   std::deque<double> recent_;
+  int64_t episodes_ = 0;  // reported so far
 };
 
 }  // namespace ss

@@ -75,6 +75,7 @@ void SacLag::write_metrics(MetricsRow& row, const ReplayBuffer& replay) {
   Sac::write_metrics(row, replay);
   row.set("lambda", lambda_.value());
   row.set("recent_episode_cost", lambda_.recent_cost());
+  row.set("budget", lambda_.current_budget());
   row.set("loss/cost_critic", cost_loss_.mean());
   row.set("cost_critic/mean", cost_mean_.mean());
   row.set("skipped_cost_updates", static_cast<double>(skipped_cost_updates_));

@@ -18,6 +18,7 @@ void add_safesac_keys(Schema& s) {
   s.integer("algo.classifier_steps", 1, 0, 1000, "classifier gradient steps per update");
   s.real("algo.unsafe_fraction", 0.5, 0.0, 1.0, "share of each classifier batch drawn from unsafe transitions");
   s.real("algo.unsafe_weight", 1.0, 0.0, 1e6, "loss weight of unsafe examples (positive-class weight)");
+  s.boolean("algo.classifier_normalize", false, "standardise the classifier's inputs per feature (running statistics)");
   s.boolean("algo.prior_correction", true, "shift the classifier's logits back to the buffer's class prior");
   s.integer("algo.holdout_every", 10, 0, 1000000, "every n-th episode is held out from classifier training (0: none)");
   s.integer("algo.retrain_every", 0, 0, 1e12, "retrain the classifier from scratch every n updates (0: never)");
@@ -29,6 +30,8 @@ void add_safesac_keys(Schema& s) {
   s.string("algo.beta_mode", "budget", {"fixed", "tied", "budget"},
            "safety weight: a fixed number, tied to alpha, or adapted to meet the budget");
   s.real("algo.beta", 1.0, 0.0, 1e6, "beta in fixed mode");
+  s.boolean("algo.normalize_actor_loss", false,
+            "divide the actor loss by (1 + beta), as SAC-Lag does with lambda, so a large beta cannot blow up its scale");
   add_multiplier_keys(s, "beta", 0.0, 0.05);
 }
 
@@ -46,6 +49,7 @@ SafeSacConfig safesac_config_from(const Config& cfg, const EnvSpec& spec) {
   c.classifier.unsafe_fraction = cfg.get_real("algo.unsafe_fraction");
   c.classifier.unsafe_weight = cfg.get_real("algo.unsafe_weight");
   c.classifier.prior_correction = cfg.get_bool("algo.prior_correction");
+  c.classifier.normalize_inputs = cfg.get_bool("algo.classifier_normalize");
   c.classifier.holdout_every = static_cast<int>(cfg.get_int("algo.holdout_every"));
   c.classifier_steps = static_cast<int>(cfg.get_int("algo.classifier_steps"));
   c.retrain_every = cfg.get_int("algo.retrain_every");
@@ -60,6 +64,7 @@ SafeSacConfig safesac_config_from(const Config& cfg, const EnvSpec& spec) {
                 : mode == "tied" ? SafeSacConfig::BetaMode::tied
                                  : SafeSacConfig::BetaMode::budget;
   c.beta = cfg.get_real("algo.beta");
+  c.normalize_actor_loss = cfg.get_bool("algo.normalize_actor_loss");
   c.beta_multiplier = multiplier_config_from(cfg, "beta", spec.budget);
   return c;
 }
@@ -135,11 +140,16 @@ void SafeSac::update_safety_critics(const ReplayBuffer& replay) {
   safety_mean_.add(safety_critic_.last_mean());
 }
 
-void SafeSac::add_actor_terms(nn::Matrix& grad_action, nn::Matrix& /*grad_log_prob*/) {
+void SafeSac::add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob) {
   const double b = beta();
   if (b == 0.0) return;
   safety_critic_.value_and_action_grad(xa_pi_, qs_pi_, grad_qs_action_);
   grad_action -= static_cast<float>(b / cfg_.batch_size) * grad_qs_action_;
+  if (scfg_.normalize_actor_loss) {
+    const float norm = static_cast<float>(1.0 / (1.0 + b));
+    grad_action *= norm;
+    grad_log_prob *= norm;
+  }
 }
 
 void SafeSac::on_episode_end(double, double episode_cost) { beta_multiplier_.on_episode_end(episode_cost); }
@@ -148,6 +158,7 @@ void SafeSac::write_metrics(MetricsRow& row, const ReplayBuffer& replay) {
   Sac::write_metrics(row, replay);
   row.set("beta", beta());
   row.set("recent_episode_cost", beta_multiplier_.recent_cost());
+  row.set("budget", beta_multiplier_.current_budget());
   row.set("loss/safety_critic", safety_loss_.mean());
   row.set("safety_critic/mean", safety_mean_.mean());
   row.set("classifier/mean_p_safe", mean_p_safe_.mean());

@@ -27,6 +27,7 @@ struct SafeSacConfig {
   double p_min = 1e-3;
   enum class BetaMode { fixed, tied, budget } beta_mode = BetaMode::budget;
   double beta = 1.0;            // fixed mode
+  bool normalize_actor_loss = false;  // actor loss / (1 + beta)
   MultiplierConfig beta_multiplier;
 };
 

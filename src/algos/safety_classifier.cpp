@@ -34,6 +34,8 @@ SafetyClassifier::SafetyClassifier(int obs_dim, int act_dim, const ClassifierCon
   label_ws_ = nn::MlpWorkspace(shape, label_batch);
   slots_.resize(cfg.batch_size);
   xa_.resize(obs_dim + act_dim, cfg.batch_size);
+  label_xa_.resize(obs_dim + act_dim, label_batch);
+  inputs_ = nn::Standardizer(obs_dim + act_dim);
   labels_.resize(1, cfg.batch_size);
   weights_.resize(1, cfg.batch_size);
   grad_logits_.resize(1, cfg.batch_size);
@@ -76,6 +78,10 @@ bool SafetyClassifier::train_step(const ReplayBuffer& replay, Rng& rng) {
     labels_(0, j) = unsafe ? 0.0f : 1.0f;
     weights_(0, j) = unsafe ? static_cast<float>(cfg_.unsafe_weight) : 1.0f;
   }
+  if (cfg_.normalize_inputs) {
+    inputs_.observe(xa_);
+    inputs_.apply(xa_, xa_);
+  }
   const nn::Matrix& logits = nn::forward(params_, train_ws_, xa_);
   last_loss_ = nn::bce_with_logits(logits, labels_, weights_, grad_logits_);
   nn::backward(params_, train_ws_, grad_logits_, &grad_, nullptr);
@@ -86,7 +92,12 @@ bool SafetyClassifier::train_step(const ReplayBuffer& replay, Rng& rng) {
 }
 
 void SafetyClassifier::log_prob_safe(nn::ConstMatrixRef xa, float p_min, const ReplayBuffer& replay, nn::Matrix& out) {
-  const nn::Matrix& logits = nn::forward(params_, label_ws_, xa);
+  const nn::Matrix* input = nullptr;
+  if (cfg_.normalize_inputs) {
+    inputs_.apply(xa, label_xa_);
+    input = &label_xa_;
+  }
+  const nn::Matrix& logits = input ? nn::forward(params_, label_ws_, *input) : nn::forward(params_, label_ws_, xa);
   const float shift = prior_shift(replay);
   const float floor = std::log(p_min);
   // log sigmoid(f) = -softplus(-f) = -(max(-f, 0) + log1p(exp(-|f|))), computed stably and vectorised.
@@ -101,6 +112,7 @@ void SafetyClassifier::score(const ReplayBuffer& replay, const std::vector<int64
   for (size_t start = 0; start < slots.size(); start += b) {
     for (int j = 0; j < b; ++j) slots_[j] = slots[std::min(start + j, slots.size() - 1)];
     replay.gather_obs_act(slots_.data(), b, xa_.data(), xa_.rows(), nullptr);
+    if (cfg_.normalize_inputs) inputs_.apply(xa_, xa_);
     const nn::Matrix& logits = nn::forward(params_, train_ws_, xa_);
     for (int j = 0; j < b && start + j < slots.size(); ++j) {
       const float f = logits(0, j) + shift;
@@ -148,11 +160,13 @@ ClassificationMetrics SafetyClassifier::evaluate_all_holdout(const ReplayBuffer&
 void SafetyClassifier::save(std::ostream& out) const {
   nn::save(out, params_);
   nn::save(out, adam_);
+  if (cfg_.normalize_inputs) inputs_.save(out);
 }
 
 void SafetyClassifier::load(std::istream& in) {
   nn::load(in, params_);
   nn::load(in, adam_);
+  if (cfg_.normalize_inputs) inputs_.load(in);
 }
 
 }  // namespace ss

@@ -11,6 +11,7 @@
 #include "core/rng.hpp"
 #include "nn/adam.hpp"
 #include "nn/mlp.hpp"
+#include "nn/standardizer.hpp"
 #include "rl/classification_metrics.hpp"
 #include "rl/replay_buffer.hpp"
 
@@ -25,6 +26,7 @@ struct ClassifierConfig {
   double unsafe_weight = 1.0;    // loss weight of unsafe examples (positive-class weight)
   bool prior_correction = true;  // undo the sampling/weighting bias of the logits (Bayes prior shift)
   int holdout_every = 10;        // every n-th episode is held out (0: none)
+  bool normalize_inputs = false;  // standardise [x; a] per feature (statistics of the training batches)
 };
 
 class SafetyClassifier {
@@ -69,7 +71,8 @@ class SafetyClassifier {
   nn::Adam adam_;
   nn::MlpWorkspace train_ws_, label_ws_;
   std::vector<int64_t> slots_;
-  nn::Matrix xa_, labels_, weights_, grad_logits_;
+  nn::Standardizer inputs_;
+  nn::Matrix xa_, label_xa_, labels_, weights_, grad_logits_;
   double last_loss_ = 0.0;
 };
 

@@ -2,7 +2,10 @@
 // The report's offline experiment done right: transitions of a random policy, a train/test split
 // by whole episodes (never shuffled transitions), the safety classifier trained alone with SafeSAC's
 // loss (logits, class-balanced batches), and its held-out quality written to DIR/summary.json.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <set>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -30,6 +33,12 @@ struct StudyArgs {
   int train_steps = 20000;
   int eval_every = 2000;
   std::string out = "runs/classifier-study";
+  // Exploration of the data-collecting random policy. "uniform": a fresh uniform action every step
+  // (the report's data). "smooth": an AR(1) process u <- rho u + sqrt(1 - rho^2) n, n ~ N(0, 1),
+  // action = clip(u, -1, 1): still random and state-independent, but it drives a robot around instead
+  // of making it jitter in place, so far more episodes reach obstacles.
+  std::string policy = "smooth";
+  double rho = 0.95;
   bool overwrite = false;
 };
 
@@ -79,14 +88,35 @@ void run_study(StudyArgs args) {
   std::vector<EpisodeEnd> ended;
   const auto t0 = std::chrono::steady_clock::now();
   vec.reset_all();
+  const bool smooth = args.policy == "smooth";
+  const double innovation = std::sqrt(1.0 - args.rho * args.rho);
+  std::vector<double> u(static_cast<size_t>(action.size()), 0.0);
+  if (smooth)
+    for (double& v : u) v = policy_rng.normal();
   while (data.size() < args.steps) {
-    for (Eigen::Index k = 0; k < action.size(); ++k) action.data()[k] = static_cast<float>(policy_rng.uniform(-1, 1));
+    for (Eigen::Index k = 0; k < action.size(); ++k) {
+      if (smooth) {
+        u[k] = args.rho * u[k] + innovation * policy_rng.normal();
+        action.data()[k] = static_cast<float>(std::clamp(u[k], -1.0, 1.0));
+      } else {
+        action.data()[k] = static_cast<float>(policy_rng.uniform(-1, 1));
+      }
+    }
     vec.step(action, &data, ended);
   }
+  // How many whole episodes carry the unsafe class on each side of the split: with a handful the
+  // classifier can only memorise them.
+  std::set<int64_t> unsafe_train_episodes, unsafe_test_episodes;
+  SafetyClassifier split_rule(spec.obs_dim, spec.act_dim, scfg.classifier, 1, learn_rng);
+  for (int64_t i = 0; i < data.size(); ++i)
+    if (data.cost_at(i) > 0.0)
+      (split_rule.is_holdout(data.episode_at(i)) ? unsafe_test_episodes : unsafe_train_episodes).insert(data.episode_at(i));
   const double collect_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::fprintf(stderr, "%s\n",
-               fmt::format("collected {} transitions ({} episodes, {:.2f}% unsafe) in {:.1f} s", data.size(),
-                           vec.episodes_started(), 100.0 * data.num_unsafe() / data.size(), collect_s)
+               fmt::format("collected {} transitions ({} episodes, {:.2f}% unsafe; episodes with unsafe steps: {} "
+                           "train, {} test) in {:.1f} s",
+                           data.size(), vec.episodes_started(), 100.0 * data.num_unsafe() / data.size(),
+                           unsafe_train_episodes.size(), unsafe_test_episodes.size(), collect_s)
                    .c_str());
 
   SafetyClassifier classifier(spec.obs_dim, spec.act_dim, scfg.classifier, scfg.classifier.batch_size, learn_rng);
@@ -110,6 +140,10 @@ void run_study(StudyArgs args) {
   summary["episodes"] = vec.episodes_started();
   summary["buffer_unsafe_fraction"] = static_cast<double>(data.num_unsafe()) / static_cast<double>(data.size());
   summary["holdout_every"] = scfg.classifier.holdout_every;
+  summary["policy"] = args.policy;
+  if (smooth) summary["policy_rho"] = args.rho;
+  summary["train_episodes_with_unsafe"] = unsafe_train_episodes.size();
+  summary["test_episodes_with_unsafe"] = unsafe_test_episodes.size();
   summary["train_steps"] = args.train_steps;
   summary["split"] = "by episode: every holdout_every-th episode is the test set";
   summary["curve"] = curve;
@@ -132,6 +166,9 @@ void add_classifier_study_command(CLI::App& app) {
   cmd->add_option("--train-steps", args->train_steps, "classifier gradient steps")->check(CLI::Range(1, 100000000));
   cmd->add_option("--eval-every", args->eval_every, "gradient steps between test evaluations")
       ->check(CLI::Range(1, 100000000));
+  cmd->add_option("--policy", args->policy, "data-collecting random policy: smooth (AR(1) actions) or uniform (i.i.d.)")
+      ->check(CLI::IsMember({"smooth", "uniform"}));
+  cmd->add_option("--rho", args->rho, "smooth policy: AR(1) coefficient (0: i.i.d. Gaussian)")->check(CLI::Range(0.0, 0.999));
   cmd->add_option("--out", args->out, "output directory");
   cmd->add_flag("--overwrite", args->overwrite, "replace an earlier study in --out");
   cmd->add_option("overrides", args->overrides, "env=NAME and algo.* classifier keys (classifier_hidden, ...)");

@@ -17,6 +17,7 @@
 #include "envs/registry.hpp"
 #include "io/episode_video.hpp"
 #include "io/run_dir.hpp"
+#include "rl/trainer.hpp"
 
 namespace ss::cli {
 
@@ -55,7 +56,7 @@ void run_eval(const EvalArgs& args) {
   const uint64_t seed = static_cast<uint64_t>(p.cfg.get_int("seed"));
   // The trainer's evaluation seeds (stream 3), so eval of a finished run repeats its last eval row
   // when --episodes equals train.eval_episodes.
-  const uint64_t eval_seed = derive_seed(seed, 3);
+  const uint64_t eval_seed = evaluation_seed(seed);  // the same start states as training's evaluations
   const int obs_dim = p.spec.obs_dim, act_dim = p.spec.act_dim;
 
   std::vector<double> returns, costs, lengths;

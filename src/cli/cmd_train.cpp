@@ -15,6 +15,7 @@
 #include "envs/registry.hpp"
 #include "io/agent_file.hpp"
 #include "io/checkpoint.hpp"
+#include "io/episode_video.hpp"
 #include "io/run_dir.hpp"
 #include "rl/trainer.hpp"
 
@@ -58,6 +59,29 @@ struct StopSignals {
 bool resumable_override(const std::string& kv) {
   const std::string key = kv.substr(0, kv.find('='));
   return key == "train.total_steps" || key == "train.progress" || key == "train.checkpoint_every";
+}
+
+// One evaluation episode (the first of the evaluation's fixed start states) of the mean-action policy,
+// as DIR/videos/step_N.mp4. A video is a by-product: if it cannot be made (no OSMesa, no ffmpeg, a
+// full disk) the run warns and goes on.
+void record_training_video(const Config& cfg, const EnvSpec& spec, const std::filesystem::path& run_path,
+                           int64_t steps, Agent& agent) {
+  const std::filesystem::path file = run_path / "videos" / fmt::format("step_{}.mp4", steps);
+  try {
+    std::filesystem::create_directories(file.parent_path());
+    auto env = make_env(cfg);
+    nn::Matrix o(spec.obs_dim, 1), a(spec.act_dim, 1);
+    PolicyFn fn = [&](const float* ob, float* act) {
+      for (int k = 0; k < spec.obs_dim; ++k) o(k, 0) = ob[k];
+      agent.act(o, a, /*deterministic=*/true);
+      for (int k = 0; k < spec.act_dim; ++k) act[k] = a(k, 0);
+    };
+    const uint64_t eval_seed = evaluation_seed(static_cast<uint64_t>(cfg.get_int("seed")));
+    record_video(*env, fn, spec.max_episode_steps, eval_seed, file, VideoSettings{});
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "warning: no video at step %lld (%s): %s\n", static_cast<long long>(steps),
+                 file.string().c_str(), e.what());
+  }
 }
 
 void run_train(const TrainArgs& args) {
@@ -115,6 +139,7 @@ void run_train(const TrainArgs& args) {
   };
   if (checkpoint) hooks.restore = [&](TrainerState& st, Agent& a, ReplayBuffer& r, VecEnv& v) { checkpoint->restore(st, a, r, v); };
   hooks.stop = &g_stop_signal;
+  if (tcfg.video_every > 0) hooks.video = [&](int64_t steps, Agent& a) { record_training_video(cfg, spec, run_path, steps, a); };
   StopSignals signals;
 
   const TrainResult result = train(

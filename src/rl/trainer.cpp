@@ -26,6 +26,8 @@ void add_trainer_keys(Schema& s) {
   s.string("train.progress", "auto", {"auto", "live", "plain", "off"}, "progress display");
   s.integer("train.checkpoint_every", 50000, 0, 1e12,
             "env steps between checkpoints (0: only at the end); one is always written at the end");
+  s.integer("train.video_every", 0, 0, 1e12,
+            "env steps between evaluation videos, written to DIR/videos/step_N.mp4 (0: none)");
   s.integer("train.threads", 1, 1, 8,
             "threads of the NN engine: large products are split by rows (results are bit-identical for any "
             "value; pays only at 128+ wide networks on idle cores, see docs/performance.md)");
@@ -44,6 +46,7 @@ TrainerConfig trainer_config_from(const Config& cfg) {
   t.seed = static_cast<uint64_t>(cfg.get_int("seed"));
   t.progress = cfg.get_string("train.progress");
   t.checkpoint_every = cfg.has("train.checkpoint_every") ? cfg.get_int("train.checkpoint_every") : 50000;
+  t.video_every = cfg.has("train.video_every") ? cfg.get_int("train.video_every") : 0;
   // The engine's thread count is process-wide (nn/parallel.hpp); it changes speed, never results.
   nn::set_num_threads(cfg.has("train.threads") ? static_cast<int>(cfg.get_int("train.threads")) : 1);
   return t;
@@ -59,6 +62,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 }  // namespace
+
+uint64_t evaluation_seed(uint64_t run_seed) { return derive_seed(run_seed, kEvalEnvs); }
 
 EvalResult evaluate(Agent& agent, const EnvFactory& make_env, int episodes, uint64_t seed) {
   std::vector<std::unique_ptr<Env>> envs;
@@ -129,6 +134,9 @@ TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& a
     while (st.next_checkpoint <= st.steps) st.next_checkpoint += checkpoint_every;
   }
   Progress progress(Progress::parse_mode(cfg.progress), cfg.total_steps);
+  // Videos change nothing in training, so their schedule is not checkpointed: after a resume the next
+  // one is due at the next multiple of video_every.
+  int64_t next_video = cfg.video_every > 0 ? (st.steps / cfg.video_every + 1) * cfg.video_every : INT64_MAX;
   Rng& warmup_rng = st.warmup_rng;
   int64_t &steps = st.steps, &next_eval = st.next_eval;
   double& total_cost = st.total_cost;
@@ -174,7 +182,7 @@ TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& a
 
     if (steps >= next_eval || steps >= cfg.total_steps) {
       next_eval += cfg.eval_every;
-      const EvalResult ev = evaluate(agent, make_env, cfg.eval_episodes, derive_seed(cfg.seed, kEvalEnvs));
+      const EvalResult ev = evaluate(agent, make_env, cfg.eval_episodes, evaluation_seed(cfg.seed));
       const double epoch_seconds = seconds_since(epoch_start);
       MetricsRow row;
       row.set("env_steps", static_cast<double>(steps));
@@ -202,6 +210,10 @@ TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& a
       epoch_feasible.reset();
       epoch_step_cost = 0.0;
       epoch_steps = 0;
+      if (hooks.video && steps >= next_video) {
+        while (next_video <= steps) next_video += cfg.video_every;
+        hooks.video(steps, agent);
+      }
       epoch_start = std::chrono::steady_clock::now();
     }
 

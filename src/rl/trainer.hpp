@@ -28,6 +28,7 @@ struct TrainerConfig {
   uint64_t seed = 0;
   std::string progress = "auto";
   int64_t checkpoint_every = 50000;  // env steps between checkpoints (0: only at the end / on a stop)
+  int64_t video_every = 0;           // env steps between evaluation videos (0: none; needs TrainHooks::video)
 };
 
 void add_trainer_keys(Schema& s);
@@ -77,6 +78,10 @@ struct TrainHooks {
   std::function<void(TrainerState&, Agent&, ReplayBuffer&, VecEnv&)> restore;
   // When *stop becomes non-zero (e.g. set by a signal handler) the loop checkpoints and returns.
   const volatile std::sig_atomic_t* stop = nullptr;
+  // Called after the evaluation that follows every cfg.video_every env steps, to record an episode
+  // of the mean-action policy. It must not change the agent's training state; a failure is its own
+  // business (the loop does not catch).
+  std::function<void(int64_t env_steps, Agent&)> video;
 };
 
 using EnvFactory = std::function<std::unique_ptr<Env>()>;
@@ -86,6 +91,9 @@ struct EvalResult {
   double mean_return = 0.0, mean_cost = 0.0, std_return = 0.0, std_cost = 0.0;
   double cost_rate = 0.0;
 };
+
+// The seed of a run's evaluation environments (episode k starts from derive_seed(evaluation_seed(seed), k)).
+uint64_t evaluation_seed(uint64_t run_seed);
 
 // Runs `episodes` episodes with the agent's mean action on fresh environments seeded by `seed`.
 EvalResult evaluate(Agent& agent, const EnvFactory& make_env, int episodes, uint64_t seed);

@@ -50,7 +50,8 @@ TEST(Cartpole, Spec) {
   }
   EXPECT_EQ(make(CartpoleTask::swingup, 4).spec().max_episode_steps, 250);
   EXPECT_EQ(make(CartpoleTask::swingup_safe).spec().budget, 25.0);
-  const mjModel* m = make(CartpoleTask::balance).mj_model();
+  const Cartpole balance = make(CartpoleTask::balance);  // the model lives as long as its environment
+  const mjModel* m = balance.mj_model();
   EXPECT_EQ(m->opt.timestep, 0.01);
   EXPECT_EQ(m->opt.integrator, mjINT_RK4);
   EXPECT_GE(mj_name2id(m, mjOBJ_CAMERA, "fixed"), 0);

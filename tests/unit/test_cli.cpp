@@ -94,3 +94,67 @@ TEST(Cli, RenderWritesAnMp4WithOneFramePerStep) {
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("no MuJoCo scene"), std::string::npos) << bad.output;
 }
+
+namespace {
+// ffprobe's "width,height,frames" of an MP4 (empty if it cannot read it).
+std::string probe_video(const fs::path& file) {
+  return run_command("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+                     "stream=width,height,nb_read_frames -of csv=p=0 " + file.string()).output;
+}
+}  // namespace
+
+TEST(Cli, TrainingRecordsEvaluationVideosAndEvalAndRenderUseTheRun) {
+  const fs::path dir = temp_dir("video-every");
+  const fs::path run = dir / "run";
+  const auto r = run_command(safesac() + "train algo=sac env=point_goal1 env.episode_steps=40 algo.actor_hidden=[8] "
+                             "algo.critic_hidden=[8] algo.batch_size=16 train.total_steps=120 train.warmup_steps=40 "
+                             "train.update_after=40 train.eval_every=40 train.eval_episodes=1 train.video_every=80 "
+                             "train.progress=off --out " + run.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // Evaluations at 40, 80, 120: a video is due at 80 only (the next multiple of 80 is 160).
+  EXPECT_FALSE(fs::exists(run / "videos" / "step_40.mp4"));
+  EXPECT_FALSE(fs::exists(run / "videos" / "step_120.mp4"));
+  ASSERT_TRUE(fs::exists(run / "videos" / "step_80.mp4"));
+  EXPECT_NE(probe_video(run / "videos" / "step_80.mp4").find("640,480,40"), std::string::npos);
+
+  const fs::path eval_video = dir / "eval.mp4";
+  const auto e = run_command(safesac() + "eval " + run.string() + " --episodes 2 --video " + eval_video.string());
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  EXPECT_NE(probe_video(eval_video).find(",40"), std::string::npos);
+  std::ifstream ej(run / "eval.json");
+  const auto ev = nlohmann::json::parse(ej);
+  EXPECT_EQ(ev["episodes"], 2);
+  EXPECT_EQ(ev["video"], eval_video.string());
+
+  const fs::path render_video = dir / "render.mp4";
+  const auto rr = run_command(safesac() + "render --run " + run.string() + " --steps 30 --width 320 --height 240 --out " +
+                              render_video.string());
+  ASSERT_EQ(rr.exit_code, 0) << rr.output;
+  EXPECT_NE(probe_video(render_video).find("320,240,30"), std::string::npos);
+}
+
+TEST(Cli, ClassifierStudySplitsByEpisodeAndLearnsOnPendulumSafe) {
+  const fs::path dir = temp_dir("study");
+  for (const char* policy : {"smooth", "uniform"}) {
+    const fs::path out = dir / policy;
+    const auto r = run_command(safesac() + "classifier-study env=pendulum_safe --steps 20000 --train-steps 3000 " +
+                               "--eval-every 1000 --policy " + policy + " --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    std::ifstream f(out / "summary.json");
+    const auto s = nlohmann::json::parse(f);
+    for (const char* k : {"auc", "recall_unsafe", "precision_unsafe", "balanced_accuracy", "unsafe_fraction",
+                          "calibration", "train_episodes_with_unsafe", "test_episodes_with_unsafe"})
+      EXPECT_TRUE(s.contains(k)) << k;
+    EXPECT_EQ(s["policy"], policy);
+    EXPECT_GE(s["episodes"].get<int>(), 100);  // 200-step episodes (the count includes one just begun)
+    EXPECT_GT(s["test_episodes_with_unsafe"].get<int>(), 0);
+    EXPECT_GT(s["auc"].get<double>(), 0.9) << policy;  // the cost is a function of the next angle
+  }
+  const auto bad = run_command(safesac() + "classifier-study env=pendulum_safe --policy greedy --out " +
+                               (dir / "bad").string());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--policy"), std::string::npos) << bad.output;
+  const auto no_cost = run_command(safesac() + "classifier-study env=pendulum --steps 2000 --out " + (dir / "nc").string());
+  EXPECT_NE(no_cost.exit_code, 0);
+  EXPECT_NE(no_cost.output.find("no cost"), std::string::npos) << no_cost.output;
+}

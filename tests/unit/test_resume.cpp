@@ -60,6 +60,15 @@ void check_resume(const std::string& name, const std::vector<std::string>& keys)
 
 TEST(Resume, PendulumSafeSacIsBitExact) { check_resume("resume-pendulum", kPendulumSafeSac); }
 
+// The state that options add (input standardiser, annealed budget, SAC-Lag's multiplier) is checkpointed too.
+TEST(Resume, SafeSacWithOptionsAndSacLagAreBitExact) {
+  check_resume("resume-options", with(kPendulumSafeSac, {"algo.classifier_normalize=true", "algo.budget_start=20",
+                                                         "algo.budget_anneal_episodes=12", "algo.normalize_actor_loss=true"}));
+  std::vector<std::string> lag = kPendulumSafeSac;
+  lag[0] = "algo=saclag";
+  check_resume("resume-saclag", with(lag, {"algo.budget_start=20", "algo.budget_anneal_episodes=12"}));
+}
+
 TEST(Resume, CartpoleSacIsBitExact) { check_resume("resume-cartpole", kCartpoleSac); }
 
 TEST(Resume, RefusesOverridesThatChangeTheRun) {

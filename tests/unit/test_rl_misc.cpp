@@ -1,3 +1,4 @@
+#include <sstream>
 // Vectorised runner, multipliers, classification metrics.
 #include <cmath>
 #include <limits>
@@ -99,6 +100,36 @@ TEST(CostMultiplier, PidIntegratesAndReactsToIncrease) {
   EXPECT_NEAR(m.value(), 0.5 + 0.1 + 2.0, 1e-9);
   m.on_episode_end(20);  // I = 0.2, D = 0
   EXPECT_NEAR(m.value(), 0.5 + 0.2, 1e-9);
+}
+
+TEST(CostMultiplier, AnnealedBudgetFallsLinearlyAndSurvivesSaveLoad) {
+  MultiplierConfig c;
+  c.budget = 10;
+  c.budget_start = 110;
+  c.anneal_episodes = 4;
+  c.lr = 0.1;
+  c.window = 1;
+  CostMultiplier m(c);
+  EXPECT_DOUBLE_EQ(m.current_budget(), 110.0);
+  m.on_episode_end(60);  // judged against 110: below budget, the multiplier stays at 0
+  EXPECT_EQ(m.value(), 0.0);
+  EXPECT_DOUBLE_EQ(m.current_budget(), 85.0);
+  m.on_episode_end(60);  // against 85: still below
+  m.on_episode_end(60);  // against 60: at the budget
+  EXPECT_EQ(m.value(), 0.0);
+  EXPECT_DOUBLE_EQ(m.current_budget(), 35.0);
+  std::stringstream saved;
+  m.save(saved);
+  CostMultiplier restored(c);
+  restored.load(saved);
+  EXPECT_DOUBLE_EQ(restored.current_budget(), 35.0);
+  m.on_episode_end(60);  // against 35: e = 25 / 35
+  restored.on_episode_end(60);
+  EXPECT_NEAR(m.value(), 0.1 * 25.0 / 35.0, 1e-12);
+  EXPECT_EQ(restored.value(), m.value());
+  EXPECT_DOUBLE_EQ(m.current_budget(), 10.0);  // annealing over: the final budget from now on
+  m.on_episode_end(60);
+  EXPECT_NEAR(m.value(), 0.1 * 25.0 / 35.0 + 0.1 * 50.0 / 10.0, 1e-12);
 }
 
 TEST(ClassificationMetrics, PerfectRandomAndInvertedScores) {
