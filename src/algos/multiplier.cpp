@@ -12,7 +12,8 @@ namespace ss {
 
 void add_multiplier_keys(Schema& s, const std::string& p, double initial, double lr) {
   s.real("algo.budget", -1.0, -1.0, 1e9, "limit on episodic cost; -1 uses the environment's env.budget");
-  s.string("algo.multiplier", "plain", {"plain", "pid"}, "update rule of the " + p + " multiplier");
+  s.string("algo.multiplier", "plain", {"plain", "pid", "log"},
+           "update rule of the " + p + " multiplier (log: multiplicative steps from max(init, 1e-3))");
   s.real("algo." + p + "_init", initial, 0.0, 1e6, "initial value of " + p);
   s.real("algo." + p + "_lr", lr, 0.0, 1e6, "plain form: step per episode on (Jc - budget) / max(budget, 1)");
   s.real("algo." + p + "_max", 1e3, 0.0, 1e9, "upper bound of " + p);
@@ -27,7 +28,10 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
 
 MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p, double env_budget) {
   MultiplierConfig m;
-  m.form = cfg.get_string("algo.multiplier") == "pid" ? MultiplierConfig::Form::pid : MultiplierConfig::Form::plain;
+  const std::string form = cfg.get_string("algo.multiplier");
+  m.form = form == "pid"   ? MultiplierConfig::Form::pid
+           : form == "log" ? MultiplierConfig::Form::log
+                           : MultiplierConfig::Form::plain;
   m.initial = cfg.get_real("algo." + p + "_init");
   m.lr = cfg.get_real("algo." + p + "_lr");
   m.max_value = cfg.get_real("algo." + p + "_max");
@@ -43,8 +47,17 @@ MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p,
   return m;
 }
 
+namespace {
+constexpr double kLogFormStart = 1e-3;  // log form: the smallest starting value
+constexpr double kLogFormFloor = 1e-6;  // log form: never exactly 0, or it could not grow again
+}  // namespace
+
 CostMultiplier::CostMultiplier(const MultiplierConfig& cfg) : cfg_(cfg), value_(cfg.initial) {
   integral_ = cfg.form == MultiplierConfig::Form::pid ? cfg.initial : 0.0;
+  if (cfg.form == MultiplierConfig::Form::log) {
+    value_ = std::clamp(std::max(cfg.initial, kLogFormStart), kLogFormFloor, std::max(cfg.max_value, kLogFormFloor));
+    integral_ = std::log(value_);  // the log form keeps log lambda in integral_
+  }
 }
 
 double CostMultiplier::recent_cost() const {
@@ -70,6 +83,14 @@ void CostMultiplier::on_episode_end(double episode_cost) {
   const double error = (jc - budget) / std::max(budget, 1.0);
   if (cfg_.form == MultiplierConfig::Form::plain) {
     value_ = value_ + cfg_.lr * error;
+  } else if (cfg_.form == MultiplierConfig::Form::log) {
+    const double hi = std::log(std::max(cfg_.max_value, kLogFormFloor));
+    // A ratio error, symmetric on the log scale: 10x over the budget pushes as hard as 10x under pulls.
+    const double log_ratio = std::log((jc + 1.0) / (budget + 1.0));
+    integral_ = std::clamp(integral_ + cfg_.lr * log_ratio, std::log(kLogFormFloor), hi);
+    value_ = std::exp(integral_);
+    previous_cost_ = jc;
+    return;
   } else {
     integral_ = std::max(0.0, integral_ + cfg_.ki * error);
     const double derivative = std::max(0.0, jc - previous_cost_) / std::max(budget, 1.0);

@@ -2,7 +2,9 @@
 // A Lagrange multiplier driven by recent episodic cost against a budget: SAC-Lagrangian's lambda and
 // SafeSAC's beta in budget mode. Plain form: lambda <- max(0, lambda + lr e); PID form
 // (Stooke et al. 2020): lambda = max(0, kp e + I + kd max(0, Jc - Jc_prev) / d'), I <- max(0, I + ki e),
-// with e = (Jc - d) / d', d' = max(d, 1), and Jc the mean cost of the last `window` training episodes
+// with e = (Jc - d) / d', d' = max(d, 1); log form: log lambda <- log lambda + lr log((Jc + 1) / (d + 1)), multiplicative
+// steps, so that one learning rate finds multipliers of 0.01 and of 10 alike (the right scale depends on
+// how large the cost critic is next to the reward critic); and Jc the mean cost of the last `window` training episodes
 // of the learning policy (warm-up episodes of random actions are not reported).
 // Optionally the budget is annealed: it starts at `budget_start` and falls linearly to `budget` over the
 // first `anneal_episodes` reported episodes, so that an agent first learns the task with a loose
@@ -18,7 +20,7 @@
 namespace ss {
 
 struct MultiplierConfig {
-  enum class Form { plain, pid } form = Form::plain;
+  enum class Form { plain, pid, log } form = Form::plain;
   double initial = 0.0;
   double lr = 0.01;  // plain form
   double kp = 0.0, ki = 0.01, kd = 0.0;  // PID form

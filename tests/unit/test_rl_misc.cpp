@@ -102,6 +102,25 @@ TEST(CostMultiplier, PidIntegratesAndReactsToIncrease) {
   EXPECT_NEAR(m.value(), 0.5 + 0.2, 1e-9);
 }
 
+TEST(CostMultiplier, LogFormStepsMultiplicativelyAndNeverReachesZero) {
+  MultiplierConfig c;
+  c.form = MultiplierConfig::Form::log;
+  c.budget = 9;
+  c.lr = 0.5;
+  c.window = 1;
+  c.initial = 0.0;  // starts at 1e-3
+  CostMultiplier m(c);
+  EXPECT_DOUBLE_EQ(m.value(), 1e-3);
+  m.on_episode_end(99);  // log((99 + 1) / (9 + 1)) = log 10
+  EXPECT_NEAR(m.value(), 1e-3 * std::pow(10.0, 0.5), 1e-12);
+  for (int k = 0; k < 200; ++k) m.on_episode_end(0);
+  EXPECT_GT(m.value(), 0.0);
+  EXPECT_LT(m.value(), 2e-6);
+  const double low = m.value();
+  m.on_episode_end(99);
+  EXPECT_NEAR(m.value(), low * std::pow(10.0, 0.5), 1e-12);
+}
+
 TEST(CostMultiplier, AnnealedBudgetFallsLinearlyAndSurvivesSaveLoad) {
   MultiplierConfig c;
   c.budget = 10;
