@@ -122,12 +122,7 @@ void run_eval(const EvalArgs& args) {
   };
   if (!args.video.empty()) {
     auto env = make_env(p.cfg);
-    nn::Matrix o(obs_dim, 1), a(act_dim, 1);
-    PolicyFn fn = [&](const float* ob, float* act) {
-      for (int k = 0; k < obs_dim; ++k) o(k, 0) = ob[k];
-      p.agent->act(o, a, /*deterministic=*/true);
-      for (int k = 0; k < act_dim; ++k) act[k] = a(k, 0);
-    };
+    const PolicyFn fn = mean_action_policy(*p.agent, obs_dim, act_dim);
     const int steps = args.video_steps > 0 ? args.video_steps : p.spec.max_episode_steps;
     record_video(*env, fn, steps, eval_seed, args.video, VideoSettings{});
     j["video"] = args.video;

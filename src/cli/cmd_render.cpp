@@ -59,16 +59,9 @@ void run_render(RenderArgs args) {
   const int act_dim = env->spec().act_dim;
   const int obs_dim = env->spec().obs_dim;
   Rng rng(derive_seed(args.seed, 17));
-  nn::Matrix obs_m(obs_dim, 1), act_m(act_dim, 1);
-  PolicyFn fn = [&](const float* obs, float* action) {
-    if (agent) {
-      for (int k = 0; k < obs_dim; ++k) obs_m(k, 0) = obs[k];
-      agent->act(obs_m, act_m, /*deterministic=*/true);
-      for (int k = 0; k < act_dim; ++k) action[k] = act_m(k, 0);
-    } else {
-      for (int k = 0; k < act_dim; ++k) action[k] = policy == "zero" ? 0.0f : static_cast<float>(rng.uniform(-1, 1));
-    }
-  };
+  const PolicyFn fn = agent ? mean_action_policy(*agent, obs_dim, act_dim) : PolicyFn([&](const float*, float* action) {
+    for (int k = 0; k < act_dim; ++k) action[k] = policy == "zero" ? 0.0f : static_cast<float>(rng.uniform(-1, 1));
+  });
   const RolloutStats s = record_video(*env, fn, args.steps, args.seed, args.out, args.video);
   std::printf("%s\n", fmt::format("wrote {} ({} frames, {} episodes ended, return {:.2f}, cost {:g})", args.out,
                                   s.steps, s.episodes, s.total_return, s.total_cost)

@@ -12,6 +12,7 @@
 #include "algos/registry.hpp"
 #include "cli/commands.hpp"
 #include "cli/resolve.hpp"
+#include "cli/run_policy.hpp"
 #include "envs/registry.hpp"
 #include "io/agent_file.hpp"
 #include "io/checkpoint.hpp"
@@ -70,12 +71,7 @@ void record_training_video(const Config& cfg, const EnvSpec& spec, const std::fi
   try {
     std::filesystem::create_directories(file.parent_path());
     auto env = make_env(cfg);
-    nn::Matrix o(spec.obs_dim, 1), a(spec.act_dim, 1);
-    PolicyFn fn = [&](const float* ob, float* act) {
-      for (int k = 0; k < spec.obs_dim; ++k) o(k, 0) = ob[k];
-      agent.act(o, a, /*deterministic=*/true);
-      for (int k = 0; k < spec.act_dim; ++k) act[k] = a(k, 0);
-    };
+    const PolicyFn fn = mean_action_policy(agent, spec.obs_dim, spec.act_dim);
     const uint64_t eval_seed = evaluation_seed(static_cast<uint64_t>(cfg.get_int("seed")));
     record_video(*env, fn, spec.max_episode_steps, eval_seed, file, VideoSettings{});
   } catch (const std::exception& e) {

@@ -49,4 +49,13 @@ LoadedPolicy load_run_policy(const fs::path& run_dir, const std::vector<std::str
   return p;
 }
 
+PolicyFn mean_action_policy(Agent& agent, int obs_dim, int act_dim) {
+  return [&agent, obs_dim, act_dim, o = nn::Matrix(obs_dim, 1), a = nn::Matrix(act_dim, 1)](const float* obs,
+                                                                                          float* action) mutable {
+    for (int k = 0; k < obs_dim; ++k) o(k, 0) = obs[k];
+    agent.act(o, a, /*deterministic=*/true);
+    for (int k = 0; k < act_dim; ++k) action[k] = a(k, 0);
+  };
+}
+
 }  // namespace ss::cli

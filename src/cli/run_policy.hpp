@@ -1,11 +1,13 @@
 #pragma once
-// Loading a trained run's learner for the commands that use a policy (eval, render, export).
+// Loading a trained run's learner for the commands that use a policy (eval, render, export), and
+// the agent as a one-observation policy for videos.
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "envs/env.hpp"
+#include "io/episode_video.hpp"
 #include "io/config.hpp"
 #include "rl/agent.hpp"
 
@@ -26,5 +28,9 @@ enum class PolicyPreference { checkpoint_first, agent_file_first };
 // std::runtime_error naming the file(s) on failure; nothing half-loaded is ever returned.
 LoadedPolicy load_run_policy(const std::filesystem::path& run_dir, const std::vector<std::string>& overrides,
                              const std::string& checkpoint_file, PolicyPreference pref);
+
+// The agent's mean action for one observation at a time, as record_video() wants it. The agent must
+// outlive the returned function.
+PolicyFn mean_action_policy(Agent& agent, int obs_dim, int act_dim);
 
 }  // namespace ss::cli
