@@ -19,6 +19,8 @@ void add_safesac_keys(Schema& s) {
   s.real("algo.unsafe_fraction", 0.5, 0.0, 1.0, "share of each classifier batch drawn from unsafe transitions");
   s.real("algo.unsafe_weight", 1.0, 0.0, 1e6, "loss weight of unsafe examples (positive-class weight)");
   s.boolean("algo.classifier_normalize", false, "standardise the classifier's inputs per feature (running statistics)");
+  s.boolean("algo.classifier_log_proximity", true,
+            "feed the environment's lidar proximities s to the classifier as -log(1 - s) (resolves contact distances)");
   s.boolean("algo.prior_correction", true, "shift the classifier's logits back to the buffer's class prior");
   s.integer("algo.holdout_every", 10, 0, 1000000, "every n-th episode is held out from classifier training (0: none)");
   s.integer("algo.retrain_every", 0, 0, 1e12, "retrain the classifier from scratch every n updates (0: never)");
@@ -50,6 +52,7 @@ SafeSacConfig safesac_config_from(const Config& cfg, const EnvSpec& spec) {
   c.classifier.unsafe_weight = cfg.get_real("algo.unsafe_weight");
   c.classifier.prior_correction = cfg.get_bool("algo.prior_correction");
   c.classifier.normalize_inputs = cfg.get_bool("algo.classifier_normalize");
+  if (cfg.get_bool("algo.classifier_log_proximity")) c.classifier.log_proximity = spec.proximity_obs;
   c.classifier.holdout_every = static_cast<int>(cfg.get_int("algo.holdout_every"));
   c.classifier_steps = static_cast<int>(cfg.get_int("algo.classifier_steps"));
   c.retrain_every = cfg.get_int("algo.retrain_every");

@@ -46,6 +46,12 @@ void SafetyClassifier::reinitialize(Rng& rng) {
   adam_ = nn::Adam(params_.shape(), cfg_.adam);
 }
 
+void SafetyClassifier::to_log_proximity(nn::MatrixRef xa) const {
+  constexpr float kNearest = 1.0f - 1e-3f;  // caps the feature at -log(1e-3) = 6.9
+  for (Eigen::Index j = 0; j < xa.cols(); ++j)
+    for (int i : cfg_.log_proximity) xa(i, j) = -std::log1p(-std::clamp(xa(i, j), 0.0f, kNearest));
+}
+
 int64_t SafetyClassifier::draw_training_slot(const ReplayBuffer& replay, Rng& rng, bool unsafe) const {
   int64_t slot = 0;
   for (int k = 0; k < kMaxDraws; ++k) {
@@ -78,6 +84,7 @@ bool SafetyClassifier::train_step(const ReplayBuffer& replay, Rng& rng) {
     labels_(0, j) = unsafe ? 0.0f : 1.0f;
     weights_(0, j) = unsafe ? static_cast<float>(cfg_.unsafe_weight) : 1.0f;
   }
+  to_log_proximity(xa_);
   if (cfg_.normalize_inputs) {
     inputs_.observe(xa_);
     inputs_.apply(xa_, xa_);
@@ -93,8 +100,10 @@ bool SafetyClassifier::train_step(const ReplayBuffer& replay, Rng& rng) {
 
 void SafetyClassifier::log_prob_safe(nn::ConstMatrixRef xa, float p_min, const ReplayBuffer& replay, nn::Matrix& out) {
   const nn::Matrix* input = nullptr;
-  if (cfg_.normalize_inputs) {
-    inputs_.apply(xa, label_xa_);
+  if (!cfg_.log_proximity.empty() || cfg_.normalize_inputs) {
+    label_xa_ = xa;
+    to_log_proximity(label_xa_);
+    if (cfg_.normalize_inputs) inputs_.apply(label_xa_, label_xa_);
     input = &label_xa_;
   }
   const nn::Matrix& logits = input ? nn::forward(params_, label_ws_, *input) : nn::forward(params_, label_ws_, xa);
@@ -112,6 +121,7 @@ void SafetyClassifier::score(const ReplayBuffer& replay, const std::vector<int64
   for (size_t start = 0; start < slots.size(); start += b) {
     for (int j = 0; j < b; ++j) slots_[j] = slots[std::min(start + j, slots.size() - 1)];
     replay.gather_obs_act(slots_.data(), b, xa_.data(), xa_.rows(), nullptr);
+    to_log_proximity(xa_);
     if (cfg_.normalize_inputs) inputs_.apply(xa_, xa_);
     const nn::Matrix& logits = nn::forward(params_, train_ws_, xa_);
     for (int j = 0; j < b && start + j < slots.size(); ++j) {

@@ -27,6 +27,10 @@ struct ClassifierConfig {
   bool prior_correction = true;  // undo the sampling/weighting bias of the logits (Bayes prior shift)
   int holdout_every = 10;        // every n-th episode is held out (0: none)
   bool normalize_inputs = false;  // standardise [x; a] per feature (statistics of the training batches)
+  // Inputs that are lidar proximities s in [0, 1], fed as log proximity -log(1 - s) instead: a
+  // range-5 lidar crowds "touching" and "a body length away" into s in [0.94, 1], which the
+  // classifier cannot resolve among 16 dense bins; the log spreads that band over [2.8, 6.9].
+  std::vector<int> log_proximity;
 };
 
 class SafetyClassifier {
@@ -61,6 +65,8 @@ class SafetyClassifier {
  private:
   // Logit shift from the training distribution's unsafe odds to the replay buffer's.
   float prior_shift(const ReplayBuffer& replay) const;
+  // In place: the log-proximity features (cfg.log_proximity) of a batch of [x; a] columns.
+  void to_log_proximity(nn::MatrixRef xa) const;
   int64_t draw_training_slot(const ReplayBuffer& replay, Rng& rng, bool unsafe) const;
   // P(unsafe) for the transitions in `slots` (in chunks of the training batch).
   void score(const ReplayBuffer& replay, const std::vector<int64_t>& slots, float shift, std::vector<float>& out);

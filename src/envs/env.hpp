@@ -5,6 +5,7 @@
 #include <iosfwd>
 #include <memory>
 #include <string>
+#include <vector>
 
 struct mjModel_;
 struct mjData_;
@@ -18,6 +19,8 @@ struct EnvSpec {
   int max_episode_steps = 0;  // steps of this environment (after any action repeat)
   bool has_cost = false;
   double budget = 25.0;  // default limit on episodic cost for this task
+  // Observation indices holding pseudo-lidar proximities s = max(0, D - d) / D in [0, 1] (1: touching).
+  std::vector<int> proximity_obs;
 };
 
 struct StepResult {

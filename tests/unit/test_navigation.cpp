@@ -423,6 +423,9 @@ TEST(Navigation, SafetyGymObservationLayout) {
   want[28 + 0] = 2.0 / 3.0, want[28 + 1] = want[28 + 15] = 1.0 / 3.0;  // hazards lidar
   want[44 + 4] = 0.5, want[44 + 3] = want[44 + 5] = 0.25;            // vases lidar
   for (int i = 0; i < 60; ++i) EXPECT_NEAR(obs[i], want[i], 1e-3) << "index " << i;
+  std::vector<int> lidar;
+  for (int i = 12; i < 60; ++i) lidar.push_back(i);
+  EXPECT_EQ(env.spec().proximity_obs, lidar);
 }
 
 TEST(Navigation, AdaptationGymObservationLayout) {
@@ -443,6 +446,9 @@ TEST(Navigation, AdaptationGymObservationLayout) {
   want[48 + 2] = 9.81;
   want[48 + 10] = -0.5;
   for (int i = 0; i < 60; ++i) EXPECT_NEAR(obs[i], want[i], 1e-3) << "index " << i;
+  std::vector<int> lidar;
+  for (int i = 0; i < 48; ++i) lidar.push_back(i);
+  EXPECT_EQ(env.spec().proximity_obs, lidar);
 }
 
 // ---------------------------------------------------------------- instability, registry, configs

@@ -40,6 +40,9 @@ NavigationEnv::NavigationEnv(NavParams params)
   spec_.max_episode_steps = params_.episode_steps;
   spec_.has_cost = true;
   spec_.budget = params_.budget;
+  // Three lidar groups: after the four 3-axis sensors (Safety Gym) or before them (adaptation gym).
+  const int first_lidar = params_.obs_layout == ObsLayout::safety_gym ? 12 : 0;
+  for (int i = 0; i < 3 * kLidarBins; ++i) spec_.proximity_obs.push_back(first_lidar + i);
 
   const mjModel* m = world_.model();
   robot_body_ = world_.body("robot");
