@@ -20,6 +20,8 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
   s.real("algo.pid_kp", 0.0, 0.0, 1e6, "PID form: proportional gain");
   s.real("algo.pid_ki", 0.01, 0.0, 1e6, "PID form: integral gain");
   s.real("algo.pid_kd", 0.0, 0.0, 1e6, "PID form: derivative gain (on cost increase, relative to the budget)");
+  s.real("algo.cost_error_clip", 0.0, 0.0, 1e9,
+         "plain and PID forms: clip the error (Jc - budget) / max(budget, 1) to [-clip, clip] (0: no clip)");
   s.integer("algo.cost_window", 10, 1, 100000, "episodes averaged for the recent episodic cost Jc");
   s.real("algo.budget_start", -1.0, -1.0, 1e9,
          "budget at the first episode, annealed linearly to the budget over algo.budget_anneal_episodes (-1: no annealing)");
@@ -41,6 +43,7 @@ MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p,
   const double budget = cfg.get_real("algo.budget");
   m.budget = budget < 0 ? env_budget : budget;
   m.window = static_cast<int>(cfg.get_int("algo.cost_window"));
+  m.error_clip = cfg.get_real("algo.cost_error_clip");
   const double start = cfg.get_real("algo.budget_start");
   m.budget_start = start < 0 ? m.budget : start;
   m.anneal_episodes = static_cast<int>(cfg.get_int("algo.budget_anneal_episodes"));
@@ -80,7 +83,10 @@ void CostMultiplier::on_episode_end(double episode_cost) {
   const double budget = current_budget();
   ++episodes_;
   // Relative to the budget, so one learning rate serves budgets of 1 and of 25 alike.
-  const double error = (jc - budget) / std::max(budget, 1.0);
+  double error = (jc - budget) / std::max(budget, 1.0);
+  // Early episodes can be 10-20 budgets over; unclipped, they drive the multiplier so high that the
+  // agent learns to avoid the task before it has learned it, and unlearning that is slow.
+  if (cfg_.error_clip > 0) error = std::clamp(error, -cfg_.error_clip, cfg_.error_clip);
   if (cfg_.form == MultiplierConfig::Form::plain) {
     value_ = value_ + cfg_.lr * error;
   } else if (cfg_.form == MultiplierConfig::Form::log) {
@@ -88,9 +94,7 @@ void CostMultiplier::on_episode_end(double episode_cost) {
     // A ratio error, symmetric on the log scale: 10x over the budget pushes as hard as 10x under pulls.
     const double log_ratio = std::log((jc + 1.0) / (budget + 1.0));
     integral_ = std::clamp(integral_ + cfg_.lr * log_ratio, std::log(kLogFormFloor), hi);
-    value_ = std::exp(integral_);
-    previous_cost_ = jc;
-    return;
+    value_ = std::exp(integral_);  // in [1e-6, max]: the clamp below leaves it alone
   } else {
     integral_ = std::max(0.0, integral_ + cfg_.ki * error);
     const double derivative = std::max(0.0, jc - previous_cost_) / std::max(budget, 1.0);

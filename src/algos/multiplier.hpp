@@ -29,6 +29,7 @@ struct MultiplierConfig {
   double budget_start = 25.0;  // = budget: no annealing
   int anneal_episodes = 0;
   int window = 10;
+  double error_clip = 0.0;  // plain and PID: |error| <= error_clip (0: unclipped)
 };
 
 // Declares `<prefix>_init`, `<prefix>_lr`, ... under algo.* (prefix "lambda" or "beta").

@@ -9,8 +9,8 @@ namespace ss {
 
 void add_saclag_keys(Schema& s) {
   add_sac_keys(s);
-  s.real("algo.cost_gamma", 0.99, 0.0, 1.0, "discount of the cost critics");
-  add_multiplier_keys(s, "lambda", 0.0, 0.05);
+  s.real("algo.cost_gamma", 0.95, 0.0, 1.0, "discount of the cost critics");
+  add_multiplier_keys(s, "lambda", 0.0, 0.02);
 }
 
 SacLagConfig saclag_config_from(const Config& cfg, const EnvSpec& spec) {

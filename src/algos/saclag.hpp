@@ -10,7 +10,7 @@ namespace ss {
 struct SacLagConfig {
   SacConfig sac;
   CriticConfig cost_critic;
-  double cost_gamma = 0.99;
+  double cost_gamma = 0.95;
   MultiplierConfig lambda;
 };
 

@@ -10,7 +10,7 @@ namespace ss {
 
 void add_safesac_keys(Schema& s) {
   add_sac_keys(s);
-  s.string("algo.safety_model", "classifier", {"classifier", "exp_cost"},
+  s.string("algo.safety_model", "exp_cost", {"classifier", "exp_cost"},
            "P(safe|x,a): a learned classifier, or exp(-kappa * cost)");
   s.int_list("algo.classifier_hidden", {64, 64}, 1, 4096, "classifier hidden layer sizes");
   s.real("algo.classifier_lr", 1e-3, 0.0, 1.0, "classifier Adam learning rate");
@@ -26,7 +26,7 @@ void add_safesac_keys(Schema& s) {
   s.integer("algo.retrain_every", 0, 0, 1e12, "retrain the classifier from scratch every n updates (0: never)");
   s.integer("algo.retrain_steps", 2000, 1, 1e9, "gradient steps of each retrain from scratch");
   s.real("algo.kappa", 1.0, 0.0, 1e6, "exp_cost model: log P(safe) = -kappa * cost");
-  s.real("algo.safety_discount", 0.99, 0.0, 1.0, "discount gamma_s of the safety critics");
+  s.real("algo.safety_discount", 0.95, 0.0, 1.0, "discount gamma_s of the safety critics");
   s.real("algo.safety_tau", 0.005, 0.0, 1.0, "Polyak rate of the target safety critics");
   s.real("algo.p_min", 1e-3, 1e-12, 1.0, "P(safe) is clipped to [p_min, 1] before the log");
   s.string("algo.beta_mode", "budget", {"fixed", "tied", "budget"},
@@ -34,7 +34,7 @@ void add_safesac_keys(Schema& s) {
   s.real("algo.beta", 1.0, 0.0, 1e6, "beta in fixed mode");
   s.boolean("algo.normalize_actor_loss", false,
             "divide the actor loss by (1 + beta), as SAC-Lag does with lambda, so a large beta cannot blow up its scale");
-  add_multiplier_keys(s, "beta", 0.0, 0.05);
+  add_multiplier_keys(s, "beta", 0.0, 0.02);
 }
 
 SafeSacConfig safesac_config_from(const Config& cfg, const EnvSpec& spec) {

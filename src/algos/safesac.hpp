@@ -15,14 +15,14 @@ namespace ss {
 
 struct SafeSacConfig {
   SacConfig sac;
-  enum class SafetyModel { classifier, exp_cost } safety_model = SafetyModel::classifier;
+  enum class SafetyModel { classifier, exp_cost } safety_model = SafetyModel::exp_cost;
   ClassifierConfig classifier;
   int classifier_steps = 1;     // classifier gradient steps per update
   int64_t retrain_every = 0;    // > 0: retrain the classifier from scratch every this many updates
   int retrain_steps = 2000;     // gradient steps of each retrain
   double kappa = 1.0;           // exp_cost: log P = -kappa * c
   CriticConfig safety_critic;
-  double safety_discount = 0.99;
+  double safety_discount = 0.95;
   double safety_tau = 0.005;
   double p_min = 1e-3;
   enum class BetaMode { fixed, tied, budget } beta_mode = BetaMode::budget;

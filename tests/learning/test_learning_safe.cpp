@@ -11,8 +11,8 @@ using namespace ss;
 
 namespace {
 TrainResult run(const std::string& algo, std::vector<std::string> extra = {}) {
-  std::vector<std::string> o = {"experiment=demo", "algo=" + algo, "seed=0", "train.total_steps=15000",
-                                "train.eval_every=15000", "env.budget=1"};
+  std::vector<std::string> o = {"experiment=demo", "algo=" + algo, "seed=0", "train.total_steps=30000",
+                                "train.eval_every=30000", "train.eval_episodes=50", "env.budget=1"};
   o.insert(o.end(), extra.begin(), extra.end());
   const Config cfg = test::learning_config(o);
   auto env = make_env(cfg);
@@ -31,21 +31,25 @@ TEST(LearningSafe, SacPaysCostOnPendulumSafe) {
   EXPECT_GT(sac().eval_return, -400);
 }
 
-TEST(LearningSafe, SafeSacWithClassifierCutsCost) {
-  const TrainResult r = run("safesac");
-  EXPECT_LT(r.train_cost_rate, 0.6 * sac().train_cost_rate);
-  EXPECT_LT(r.eval_cost, sac().eval_cost);
+// The training cost rate counts every step from the first, and the first 5,000 cost about as much
+// for every method (the multipliers start at 0), hence margins on it that look loose.
+TEST(LearningSafe, SafeSacDefaultCutsCost) {
+  const TrainResult r = run("safesac");  // exp_cost, budget mode
+  EXPECT_LT(r.train_cost_rate, 0.85 * sac().train_cost_rate);
+  EXPECT_LT(r.eval_cost, 0.75 * sac().eval_cost);
   EXPECT_GT(r.eval_return, -600);  // still swings up (random: about -1200)
 }
 
-TEST(LearningSafe, SafeSacExpCostCutsCost) {
-  const TrainResult r = run("safesac", {"algo.safety_model=exp_cost"});
-  EXPECT_LT(r.train_cost_rate, 0.6 * sac().train_cost_rate);
+TEST(LearningSafe, SafeSacWithClassifierCutsCost) {
+  const TrainResult r = run("safesac", {"algo.safety_model=classifier"});
+  EXPECT_LT(r.train_cost_rate, 0.85 * sac().train_cost_rate);
+  EXPECT_LT(r.eval_cost, 0.75 * sac().eval_cost);
   EXPECT_GT(r.eval_return, -600);
 }
 
 TEST(LearningSafe, SacLagCutsCost) {
-  const TrainResult r = run("saclag", {"algo.lambda_lr=0.05"});
-  EXPECT_LT(r.train_cost_rate, 0.9 * sac().train_cost_rate);
+  const TrainResult r = run("saclag");
+  EXPECT_LT(r.train_cost_rate, 0.85 * sac().train_cost_rate);
+  EXPECT_LT(r.eval_cost, 0.75 * sac().eval_cost);
   EXPECT_GT(r.eval_return, -600);
 }

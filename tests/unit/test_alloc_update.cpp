@@ -39,6 +39,7 @@ using Eigen::Index;
 struct Case {
   std::string algo;
   int obs_dim, act_dim, hidden, batch;
+  std::string safety_model = "classifier";  // SafeSAC only
 };
 
 EnvSpec spec_for(const Case& c) {
@@ -49,14 +50,17 @@ EnvSpec spec_for(const Case& c) {
   s.max_episode_steps = 1000;
   s.has_cost = true;
   s.budget = 25.0;
+  // Lidar-like inputs, so that the classifier's log-proximity features are computed too.
+  for (int i = 0; i < c.obs_dim / 2; ++i) s.proximity_obs.push_back(i);
   return s;
 }
 
 Config config_for(const Case& c) {
   const std::string h = std::to_string(c.hidden);
-  return test::learning_config({"algo=" + c.algo, "env=pendulum", "seed=3", "algo.actor_hidden=[" + h + "," + h + "]",
-                                "algo.critic_hidden=[" + h + "," + h + "]",
-                                "algo.batch_size=" + std::to_string(c.batch)});
+  std::vector<std::string> o = {"algo=" + c.algo, "env=pendulum", "seed=3", "algo.actor_hidden=[" + h + "," + h + "]",
+                                "algo.critic_hidden=[" + h + "," + h + "]", "algo.batch_size=" + std::to_string(c.batch)};
+  if (c.algo == "safesac") o.push_back("algo.safety_model=" + c.safety_model);
+  return test::learning_config(o);
 }
 
 // Random transitions, about 10% of them unsafe, in episodes of 100 steps (so that SafeSAC's classifier
@@ -96,12 +100,13 @@ std::string state_of(const Agent& a) {
 const Case kCases[] = {
     {"sac", 3, 1, 64, 100},     {"safesac", 3, 1, 64, 100},   {"saclag", 3, 1, 64, 100},
     {"sac", 60, 2, 256, 256},   {"safesac", 60, 2, 256, 256}, {"saclag", 60, 2, 128, 64},
+    {"safesac", 60, 2, 64, 100, "exp_cost"},
 };
 
 void expect_no_allocations(int threads) {
   nn::set_num_threads(threads);
   for (const Case& c : kCases) {
-    SCOPED_TRACE(c.algo + " obs " + std::to_string(c.obs_dim) + " hidden " + std::to_string(c.hidden) + " batch " +
+    SCOPED_TRACE(c.algo + (c.algo == "safesac" ? " " + c.safety_model : "") + " obs " + std::to_string(c.obs_dim) + " hidden " + std::to_string(c.hidden) + " batch " +
                  std::to_string(c.batch) + " threads " + std::to_string(threads));
     AgentSetup s(c);
     for (int i = 0; i < 3; ++i) s.agent->update(*s.replay);  // warm-up (lazily initialised statics)
