@@ -87,6 +87,23 @@ TEST(CostMultiplier, PlainRisesAboveBudgetAndFallsToZeroBelow) {
   EXPECT_EQ(m.value(), 0.0);
 }
 
+TEST(CostMultiplier, ErrorClipBoundsEachStep) {
+  MultiplierConfig c;
+  c.budget = 1;
+  c.lr = 0.1;
+  c.window = 1;
+  c.error_clip = 1.0;
+  CostMultiplier m(c);
+  m.on_episode_end(20);  // 19 budgets over: one clipped step of lr
+  EXPECT_NEAR(m.value(), 0.1, 1e-12);
+  m.on_episode_end(1.5);  // inside the clip: the plain step
+  EXPECT_NEAR(m.value(), 0.1 + 0.1 * 0.5, 1e-12);
+  c.error_clip = 0.0;
+  CostMultiplier unclipped(c);
+  unclipped.on_episode_end(20);
+  EXPECT_NEAR(unclipped.value(), 0.1 * 19, 1e-12);
+}
+
 TEST(CostMultiplier, PidIntegratesAndReactsToIncrease) {
   MultiplierConfig c;
   c.form = MultiplierConfig::Form::pid;
