@@ -66,6 +66,14 @@ void print_rule() { std::printf("%s\n", std::string(122, '-').c_str()); }
 
 std::string size_key(const bench::UpdateCase& c) { return fmt::format("{}/{}/{}", c.env, c.hidden, c.batch); }
 
+// The algorithm as printed: SafeSAC's default (exp_cost) or, with its override, the classifier variant.
+const std::string kClassifier = "algo.safety_model=classifier";
+std::string variant_name(const bench::UpdateCase& c) {
+  for (const std::string& o : c.extra_overrides)
+    if (o == kClassifier) return c.algo + "+cls";
+  return c.algo;
+}
+
 void run_bench(const BenchArgs& args) {
   const bool quick = args.quick;
   const int reps = quick ? 3 : 7;
@@ -120,7 +128,7 @@ void run_bench(const BenchArgs& args) {
   json updates = json::array();
   std::string group_name = "main";  // "main": the per-size groups the targets are read from
   auto report = [&](const bench::UpdateResult& r) {
-    const std::string key = size_key(r.c), akey = r.c.algo + "/" + key;
+    const std::string name = variant_name(r.c), key = size_key(r.c), akey = name + "/" + key;
     double ratio = 0.0, speedup = 0.0;
     if (r.threads == 1) {
       if (r.c.algo == "sac") sac_cpu[key] = r.timing.cpu_min;
@@ -132,13 +140,13 @@ void run_bench(const BenchArgs& args) {
     }
     const double eff_best = best > 0 ? 2.0 * r.macs / (best * 1e9) / r.timing.cpu_min : 0.0;
     if (r.threads == 1)
-      std::printf("%-8s %-15s %-8s %5d | %9.3f %9.3f | %8.2f %7.1f %6.2f %6.2f | %6.2f\n", r.c.algo.c_str(),
+      std::printf("%-11s %-15s %-8s %5d | %9.3f %9.3f | %8.2f %7.1f %6.2f %6.2f | %6.2f\n", name.c_str(),
                   fmt::format("{} ({},{})", r.c.env == "point_goal1" ? "pointgoal" : r.c.env, r.obs_dim, r.act_dim)
                       .c_str(),
                   fmt::format("{}x{}", r.c.hidden, r.c.hidden).c_str(), r.c.batch, r.timing.cpu_min * 1e3,
                   r.timing.cpu_median * 1e3, r.macs * 1e-6, r.gemm_gflops_at_shapes, r.efficiency, eff_best, ratio);
     else
-      std::printf("%-8s %-15s %-8s %5d | wall: %.3f ms with %d threads vs %.3f ms with 1: x%.2f\n", r.c.algo.c_str(),
+      std::printf("%-11s %-15s %-8s %5d | wall: %.3f ms with %d threads vs %.3f ms with 1: x%.2f\n", name.c_str(),
                   fmt::format("{} ({},{})", r.c.env == "point_goal1" ? "pointgoal" : r.c.env, r.obs_dim, r.act_dim)
                       .c_str(),
                   fmt::format("{}x{}", r.c.hidden, r.c.hidden).c_str(), r.c.batch, r.timing.wall_min * 1e3, r.threads,
@@ -148,6 +156,7 @@ void run_bench(const BenchArgs& args) {
       terms.push_back({{"gemm", term.shape.str()}, {"count", term.count}, {"what", term.what}});
     updates.push_back({{"group", group_name},
                        {"algo", r.c.algo},
+                       {"variant", name},
                        {"env", r.c.env},
                        {"obs_dim", r.obs_dim},
                        {"act_dim", r.act_dim},
@@ -187,7 +196,7 @@ void run_bench(const BenchArgs& args) {
                 "nn::gemm alone at the\nupdate's shapes; eff = GEMM time at those rates / update time; eff@best: the "
                 "same at the best square rate\n");
     print_rule();
-    std::printf("%-8s %-15s %-8s %5s | %9s %9s | %8s %7s %6s %6s | %6s\n", "algo", "env (D,A)", "hidden", "batch",
+    std::printf("%-11s %-15s %-8s %5s | %9s %9s | %8s %7s %6s %6s | %6s\n", "algo", "env (D,A)", "hidden", "batch",
                 "update ms", "median", "MMAC", "GFLOP/s", "eff", "@best", "xSAC");
     print_rule();
     // One group per size: SAC, SafeSAC and SAC-Lag interleaved (their ratios are what matters).
@@ -195,6 +204,7 @@ void run_bench(const BenchArgs& args) {
       for (const Size& s : sizes) {
         std::vector<bench::UpdateCase> group;
         for (const std::string& algo : algos) group.push_back({algo, env, s.hidden, s.batch, 1, {}});
+        group.push_back({"safesac", env, s.hidden, s.batch, 1, {kClassifier}});
         run_group(group);
       }
     print_rule();
@@ -232,7 +242,9 @@ void run_bench(const BenchArgs& args) {
       if (algo == "sac" && u["hidden"] == 64 && u["batch"] == 100)
         target("SAC update efficiency, " + where, u["efficiency"], 0.35, true);
       if (algo == "safesac")
-        target(fmt::format("SafeSAC / SAC update time, {} (MACs: x{:.2f})", where, u["mac_ratio_to_sac"].get<double>()),
+        target(fmt::format("{} / SAC update time, {} (MACs: x{:.2f})",
+                           u["variant"] == "safesac" ? "SafeSAC (default, exp_cost)" : "SafeSAC (classifier)", where,
+                           u["mac_ratio_to_sac"].get<double>()),
                u["ratio_to_sac"], 1.8, false);
     }
   }
