@@ -451,6 +451,22 @@ TEST(Navigation, AdaptationGymObservationLayout) {
   EXPECT_EQ(env.spec().proximity_obs, lidar);
 }
 
+TEST(Navigation, LogLidarOptionEmitsLogProximity) {
+  NavParams p = point_goal2_defaults();
+  p.lidar_log = true;
+  NavigationEnv env(p);
+  float obs[60];
+  env.reset(0, obs);
+  clear_arena(env, polar(8.5 * kBin, 2.0));
+  env.place_obstacle(Obstacle::hazard, 0, polar(0.5 * kBin, 1.0));
+  env.observe(obs);
+  EXPECT_NEAR(obs[28 + 0], -std::log(1.0 - 2.0 / 3.0), 1e-4);  // hazards lidar, s = 2/3
+  EXPECT_NEAR(obs[12 + 8], -std::log(1.0 - 1.0 / 3.0), 1e-4);  // goal lidar, s = 1/3
+  EXPECT_EQ(obs[44 + 8], 0.0f);                                // no vase there: still 0
+  EXPECT_NEAR(obs[2], 9.81, 1e-3);                             // the sensors are untouched
+  EXPECT_TRUE(env.spec().proximity_obs.empty());  // nothing left for the classifier to transform
+}
+
 // ---------------------------------------------------------------- instability, registry, configs
 
 TEST(Navigation, InstabilityEndsTheEpisode) {

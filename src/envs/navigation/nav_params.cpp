@@ -64,6 +64,8 @@ void navigation_schema(Schema& s, const NavParams& d) {
   s.integer("env.episode_steps", d.episode_steps, 1, 1000000, "environment steps per episode (truncation)");
   s.real("env.extent", d.extent, 0.1, 3.5, "objects are placed in [-extent, extent]^2 (m); the floor is 3.5 x 3.5");
   s.real("env.lidar_max_dist", d.lidar_max_dist, 1e-3, 100.0, "pseudo-lidar range (m): reading 0 at this distance");
+  s.boolean("env.lidar_log", d.lidar_log,
+            "emit lidar readings s as log proximity -log(1 - min(s, 0.999)) (not the reference observation)");
   s.string("env.obs_layout", d.obs_layout == ObsLayout::safety_gym ? "safety_gym" : "adaptation_gym",
            {"safety_gym", "adaptation_gym"},
            "observation order: safety_gym = 4 sensors, goal, hazards, vases lidars; adaptation_gym = "
@@ -104,6 +106,7 @@ NavParams navigation_params(const Config& c, const std::string& name) {
   p.episode_steps = static_cast<int>(c.get_int("env.episode_steps"));
   p.extent = c.get_real("env.extent");
   p.lidar_max_dist = c.get_real("env.lidar_max_dist");
+  p.lidar_log = c.get_bool("env.lidar_log");
   p.obs_layout = c.get_string("env.obs_layout") == "safety_gym" ? ObsLayout::safety_gym : ObsLayout::adaptation_gym;
   p.robot_keepout = c.get_real("env.robot_keepout");
   p.goal_size = c.get_real("env.goal_size");

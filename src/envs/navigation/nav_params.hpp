@@ -33,6 +33,7 @@ struct NavParams {
   int episode_steps = 1000;
   double extent = 1.5;      // objects are placed in [-extent, extent]^2
   double lidar_max_dist = 3.0;
+  bool lidar_log = false;  // lidar as -log(1 - s): resolves near contact for every network (off: reference)
   ObsLayout obs_layout = ObsLayout::safety_gym;
 
   double robot_keepout = 0.4;

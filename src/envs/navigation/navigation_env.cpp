@@ -42,7 +42,11 @@ NavigationEnv::NavigationEnv(NavParams params)
   spec_.budget = params_.budget;
   // Three lidar groups: after the four 3-axis sensors (Safety Gym) or before them (adaptation gym).
   const int first_lidar = params_.obs_layout == ObsLayout::safety_gym ? 12 : 0;
-  for (int i = 0; i < 3 * kLidarBins; ++i) spec_.proximity_obs.push_back(first_lidar + i);
+  // Already in log form when lidar_log is set: then no network input is a plain proximity.
+  if (!params_.lidar_log)
+    for (int i = 0; i < 3 * kLidarBins; ++i) spec_.proximity_obs.push_back(first_lidar + i);
+  else
+    for (int i = 0; i < 3 * kLidarBins; ++i) log_lidar_obs_.push_back(first_lidar + i);
 
   const mjModel* m = world_.model();
   robot_body_ = world_.body("robot");
@@ -426,6 +430,7 @@ void NavigationEnv::observe(float* obs) const {
     out += 3 * kLidarBins;
     for (SensorSlot s : {accelerometer_, velocimeter_, gyro_, magnetometer_}) write_sensor(d, s, out);
   }
+  for (int i : log_lidar_obs_) obs[i] = -std::log1p(-std::min(obs[i], 0.999f));
   // An unstable step may leave non-finite state; the agent must never see it.
   for (int i = 0; i < kObsDim; ++i)
     if (!std::isfinite(obs[i])) obs[i] = 0.0f;
