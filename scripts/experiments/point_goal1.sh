@@ -4,13 +4,8 @@ set -u
 BIN=${1:-build/safesac}
 OUT=${2:-runs/results/point_goal1}
 mkdir -p "$OUT"
-run() {  # name, then overrides
-  local name=$1; shift
-  for s in 0 1 2; do
-    [ -f "$OUT/$name-s$s/summary.json" ] && continue
-    "$BIN" train experiment=point_goal1_fast seed=$s train.progress=off --out "$OUT/$name-s$s" --overwrite "$@" 2>&1 | tail -1
-  done
-}
+EXPERIMENT=point_goal1_fast
+. "$(dirname "$0")/common.sh"
 # A uniform random policy's return and cost: every step is a warm-up step, no update is made.
 random_policy() {
   for s in 0 1 2; do
@@ -25,6 +20,6 @@ case "${3:-all}" in
   safe|all)
     run safesac algo=safesac
     run saclag algo=saclag
-    run safesac-anneal algo=safesac algo.budget_start=1000 algo.budget_anneal_episodes=150
-    run saclag-anneal algo=saclag algo.budget_start=1000 algo.budget_anneal_episodes=150 ;;
+    run safesac-lr05 algo=safesac algo.beta_lr=0.05
+    run saclag-lr05 algo=saclag algo.lambda_lr=0.05 ;;
 esac
