@@ -1,4 +1,5 @@
-# The demo: SafeSAC (or any algo=) on pendulum_safe, 64x64 networks, 30,000 steps.
+# The demo: SafeSAC (or any algo=) on pendulum_safe, 64x64 networks, 50,000 steps (SafeSAC's
+# multiplier needs about that long to bring the cost well below SAC's), 50 evaluation episodes.
 algo: safesac
 env: pendulum_safe
 algo.actor_hidden: [64, 64]
@@ -8,8 +9,8 @@ algo.actor_lr: 1.0e-3
 algo.critic_lr: 1.0e-3
 algo.alpha_lr: 1.0e-3
 algo.grad_clip: 0
-train.total_steps: 30000
+train.total_steps: 50000
 train.warmup_steps: 100
 train.update_after: 100
 train.eval_every: 5000
-train.eval_episodes: 10
+train.eval_episodes: 50
