@@ -17,6 +17,7 @@ substeps: 10               # physics steps per env step: 20 ms per env step
 episode_steps: 1000        # truncation
 extent: 1.5                # placements in [-1.5, 1.5]^2
 lidar_max_dist: 3
+lidar_log: false   # true: lidar as log proximity -log(1 - s) for every network (not the reference observation)
 obs_layout: safety_gym
 
 robot_keepout: 0.4

@@ -21,6 +21,7 @@ substeps: 5                # physics steps per env step: 20 ms per env step
 episode_steps: 1000        # truncation
 extent: 2.25               # placements in [-2.25, 2.25]^2
 lidar_max_dist: 5
+lidar_log: false   # true: lidar as log proximity -log(1 - s) for every network (not the reference observation)
 obs_layout: adaptation_gym
 
 robot_keepout: 0.4

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <istream>
 #include <ostream>
+#include <stdexcept>
 
 #include "nn/losses.hpp"
 
@@ -36,6 +37,16 @@ SafetyClassifier::SafetyClassifier(int obs_dim, int act_dim, const ClassifierCon
   xa_.resize(obs_dim + act_dim, cfg.batch_size);
   label_xa_.resize(obs_dim + act_dim, label_batch);
   inputs_ = nn::Standardizer(obs_dim + act_dim);
+  std::vector<int> rows = cfg.log_proximity;
+  std::sort(rows.begin(), rows.end());
+  rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+  for (int r : rows) {
+    if (r < 0 || r >= obs_dim) throw std::invalid_argument("safety classifier: log-proximity input out of range");
+    if (!proximity_blocks_.empty() && proximity_blocks_.back().first + proximity_blocks_.back().second == r)
+      ++proximity_blocks_.back().second;
+    else
+      proximity_blocks_.push_back({r, 1});
+  }
   labels_.resize(1, cfg.batch_size);
   weights_.resize(1, cfg.batch_size);
   grad_logits_.resize(1, cfg.batch_size);
@@ -48,8 +59,12 @@ void SafetyClassifier::reinitialize(Rng& rng) {
 
 void SafetyClassifier::to_log_proximity(nn::MatrixRef xa) const {
   constexpr float kNearest = 1.0f - 1e-3f;  // caps the feature at -log(1e-3) = 6.9
-  for (Eigen::Index j = 0; j < xa.cols(); ++j)
-    for (int i : cfg_.log_proximity) xa(i, j) = -std::log1p(-std::clamp(xa(i, j), 0.0f, kNearest));
+  // Row blocks, so that Eigen's vectorised log runs down each column (a scalar log per element
+  // cost more than a whole 64x64 SAC update on point_goal1's 48 lidar inputs).
+  for (const auto& [first, count] : proximity_blocks_) {
+    auto s = xa.middleRows(first, count).array();
+    s = -(1.0f - s.max(0.0f).min(kNearest)).log();
+  }
 }
 
 int64_t SafetyClassifier::draw_training_slot(const ReplayBuffer& replay, Rng& rng, bool unsafe) const {

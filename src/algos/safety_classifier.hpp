@@ -6,6 +6,7 @@
 // on whole unseen episodes, never on shuffled neighbours of training transitions.
 #include <cstdint>
 #include <iosfwd>
+#include <utility>
 #include <vector>
 
 #include "core/rng.hpp"
@@ -78,6 +79,7 @@ class SafetyClassifier {
   nn::MlpWorkspace train_ws_, label_ws_;
   std::vector<int64_t> slots_;
   nn::Standardizer inputs_;
+  std::vector<std::pair<int, int>> proximity_blocks_;  // (first row, count) runs of cfg.log_proximity
   nn::Matrix xa_, label_xa_, labels_, weights_, grad_logits_;
   double last_loss_ = 0.0;
 };
