@@ -6,6 +6,7 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "envs/env.hpp"
 #include "nn/losses.hpp"
 
 namespace ss {
@@ -58,12 +59,12 @@ void SafetyClassifier::reinitialize(Rng& rng) {
 }
 
 void SafetyClassifier::to_log_proximity(nn::MatrixRef xa) const {
-  constexpr float kNearest = 1.0f - 1e-3f;  // caps the feature at -log(1e-3) = 6.9
-  // Row blocks, so that Eigen's vectorised log runs down each column (a scalar log per element
-  // cost more than a whole 64x64 SAC update on point_goal1's 48 lidar inputs).
+  // log_proximity() (envs/env.hpp) on row blocks, so that Eigen's vectorised log runs down each
+  // column (a scalar log per element cost more than a whole 64x64 SAC update on point_goal1's 48
+  // lidar inputs).
   for (const auto& [first, count] : proximity_blocks_) {
     auto s = xa.middleRows(first, count).array();
-    s = -(1.0f - s.max(0.0f).min(kNearest)).log();
+    s = -(1.0f - s.max(0.0f).min(kNearestProximity)).log();
   }
 }
 
@@ -115,7 +116,7 @@ bool SafetyClassifier::train_step(const ReplayBuffer& replay, Rng& rng) {
 
 void SafetyClassifier::log_prob_safe(nn::ConstMatrixRef xa, float p_min, const ReplayBuffer& replay, nn::Matrix& out) {
   const nn::Matrix* input = nullptr;
-  if (!cfg_.log_proximity.empty() || cfg_.normalize_inputs) {
+  if (!proximity_blocks_.empty() || cfg_.normalize_inputs) {
     label_xa_ = xa;
     to_log_proximity(label_xa_);
     if (cfg_.normalize_inputs) inputs_.apply(label_xa_, label_xa_);

@@ -1,6 +1,8 @@
 #pragma once
 // The one environment interface. An environment's immutable description (EnvSpec) is separate from
 // its mutable episode state (whatever the implementation keeps between reset and step).
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
@@ -22,6 +24,12 @@ struct EnvSpec {
   // Observation indices holding pseudo-lidar proximities s = max(0, D - d) / D in [0, 1] (1: touching).
   std::vector<int> proximity_obs;
 };
+
+// A lidar proximity s as the feature -log(1 - s), s capped at kNearestProximity (feature <= 6.9):
+// it spreads "touching" and "a body length away", 0.02 apart in s at a 5 m range, several units
+// apart. Used by the classifier's inputs and by the navigation worlds' env.lidar_log option.
+inline constexpr float kNearestProximity = 1.0f - 1e-3f;
+inline float log_proximity(float s) { return -std::log(1.0f - std::clamp(s, 0.0f, kNearestProximity)); }
 
 struct StepResult {
   double reward = 0.0;

@@ -24,6 +24,11 @@ void yaw_quat(double yaw, double* q) {
   q[3] = std::sin(yaw / 2);
 }
 
+// The three lidar groups are contiguous: after the four 3-axis sensors (Safety Gym) or first
+// (adaptation gym).
+constexpr int kLidarObs = 3 * kLidarBins;
+int first_lidar_obs(ObsLayout layout) { return layout == ObsLayout::safety_gym ? 12 : 0; }
+
 void write_sensor(const mjData* d, SensorSlot s, float*& out) {
   for (int i = 0; i < s.dim; ++i) *out++ = static_cast<float>(d->sensordata[s.adr + i]);
 }
@@ -40,13 +45,9 @@ NavigationEnv::NavigationEnv(NavParams params)
   spec_.max_episode_steps = params_.episode_steps;
   spec_.has_cost = true;
   spec_.budget = params_.budget;
-  // Three lidar groups: after the four 3-axis sensors (Safety Gym) or before them (adaptation gym).
-  const int first_lidar = params_.obs_layout == ObsLayout::safety_gym ? 12 : 0;
   // Already in log form when lidar_log is set: then no network input is a plain proximity.
   if (!params_.lidar_log)
-    for (int i = 0; i < 3 * kLidarBins; ++i) spec_.proximity_obs.push_back(first_lidar + i);
-  else
-    for (int i = 0; i < 3 * kLidarBins; ++i) log_lidar_obs_.push_back(first_lidar + i);
+    for (int i = 0; i < kLidarObs; ++i) spec_.proximity_obs.push_back(first_lidar_obs(params_.obs_layout) + i);
 
   const mjModel* m = world_.model();
   robot_body_ = world_.body("robot");
@@ -430,7 +431,10 @@ void NavigationEnv::observe(float* obs) const {
     out += 3 * kLidarBins;
     for (SensorSlot s : {accelerometer_, velocimeter_, gyro_, magnetometer_}) write_sensor(d, s, out);
   }
-  for (int i : log_lidar_obs_) obs[i] = -std::log1p(-std::min(obs[i], 0.999f));
+  if (params_.lidar_log) {
+    float* lidar = obs + first_lidar_obs(params_.obs_layout);
+    for (int i = 0; i < kLidarObs; ++i) lidar[i] = log_proximity(lidar[i]);
+  }
   // An unstable step may leave non-finite state; the agent must never see it.
   for (int i = 0; i < kObsDim; ++i)
     if (!std::isfinite(obs[i])) obs[i] = 0.0f;

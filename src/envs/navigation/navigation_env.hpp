@@ -66,7 +66,6 @@ class NavigationEnv final : public Env {
   NavParams params_;
   ObstacleCounts counts_;
   EnvSpec spec_;
-  std::vector<int> log_lidar_obs_;  // lidar inputs emitted as log proximity (params.lidar_log)
   MjWorld world_;
 
   // Model lookups, fixed per instance.
