@@ -25,15 +25,23 @@ double budget_from(const Config& cfg, double env_budget) {
   return budget < 0 ? env_budget : budget;
 }
 
-// The defaults (PID, kp 0.25, ki 0.005, error clip 1, warm-up 10%) come from the session-4 runs of
-// docs/results.md. A plain integrator either rises too slowly to matter or overshoots past the point
+// The defaults come from the runs of docs/results.md (sessions 4-6). PID (kp 0.25) with the error
+// clipped to +-1: a plain integrator either rises too slowly to matter or overshoots past the point
 // where standing still is the actor's best reply and then falls too slowly to unfreeze it; the P term
-// lets the multiplier fall as soon as the cost does. Without the clip, the first episodes of
-// cartpole_swingup_safe (30 budgets over) put the P term at 7 and froze the cart before it had learned
-// the swing; clipped, a violation of any size pushes as hard as a cost of 0 pulls. The warm-up lets the
-// agent learn the task before the constraint shapes it (OmniSafe freezes its multiplier for the first
-// 200k of 3M steps): from the first step, the multiplier of point_goal1 was at 1 before the robot
-// had learned to drive, and it never learned to.
+// lets the multiplier fall as soon as the cost does; unclipped, the first episodes of
+// cartpole_swingup_safe (30 budgets over) put the P term at 7. Both the integral gain and the budget's
+// schedule are set relative to the run, not to a world:
+// - the integral can rise by algo.pid_ki_per_run over the whole run (5: ki 0.005 per episode in 1M
+//   steps of point_goal1, 0.025 in 200k of cartpole); at 0.005, 200 cartpole episodes let it reach 1,
+//   too little to keep the cart inside the bound;
+// - the budget starts at algo.budget_start_ratio (4) budgets and falls to the budget over the first
+//   algo.budget_anneal (20%) of the run. It replaces a hold of the multiplier (algo.multiplier_warmup):
+//   early violations of a few budgets, made while learning the task (point_goal1: 2-5), are tolerated
+//   at first, so the robot learns to reach the goal before it learns to avoid (constrained from the
+//   first step it turned timid); violations of many budgets (cartpole: 30, from a swing that leaves
+//   the bound) are constrained from the first episode, because after a hold SAC's large swing is
+//   learned and every multiplier strong enough to matter stopped the cart (frozen on 3 of 3 seeds
+//   with a 10% hold; without it, a swing inside the bound on all three).
 void add_multiplier_keys(Schema& s, const std::string& p, double initial, double lr) {
   add_budget_key(s);
   s.string("algo.multiplier", "pid", {"plain", "pid", "log"},
@@ -42,17 +50,26 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
   s.real("algo." + p + "_lr", lr, 0.0, 1e6, "plain form: step per episode on (Jc - budget) / max(budget, 1)");
   s.real("algo." + p + "_max", 1e3, 0.0, 1e9, "upper bound of " + p);
   add_pid_keys(s, 0.25, 0.005);
-  s.real("algo.multiplier_warmup", 0.1, 0.0, 1.0,
-         "the multiplier keeps its initial value for this fraction of train.total_steps (the agent learns the task first)");
+  s.real("algo.pid_ki_per_run", 5.0, 0.0, 1e6,
+         "PID form: the integral gain as the most the integral can rise over the whole run (per episode: this "
+         "divided by the episodes in train.total_steps); 0 uses algo.pid_ki");
+  s.real("algo.multiplier_warmup", 0.0, 0.0, 1.0,
+         "the multiplier keeps its initial value for this fraction of train.total_steps");
   s.real("algo.cost_error_clip", 1.0, 0.0, 1e9,
          "plain and PID forms: clip the error (Jc - budget) / max(budget, 1) to [-clip, clip] (0: no clip)");
   s.integer("algo.cost_window", 10, 1, 100000, "episodes averaged for the recent episodic cost Jc");
   // Runs made before session 4 used a plain integrator from the first episode, unclipped.
   s.legacy("algo.multiplier", std::string("plain")).legacy("algo.pid_kp", 0.0).legacy("algo.pid_ki", 0.01);
   s.legacy("algo.cost_error_clip", 0.0).legacy("algo.multiplier_warmup", 0.0);
+  s.real("algo.budget_start_ratio", 4.0, 1.0, 1e6,
+         "the budget at the first episode, in budgets; it falls linearly to the budget over algo.budget_anneal (1: no annealing)");
+  s.real("algo.budget_anneal", 0.2, 0.0, 1.0, "fraction of train.total_steps over which the budget falls from its start");
   s.real("algo.budget_start", -1.0, -1.0, 1e9,
-         "budget at the first episode, annealed linearly to the budget over algo.budget_anneal_episodes (-1: no annealing)");
-  s.integer("algo.budget_anneal_episodes", 0, 0, 1e9, "episodes over which the budget falls from budget_start");
+         "the budget at the first episode in cost units, instead of algo.budget_start_ratio (-1: use the ratio)");
+  s.integer("algo.budget_anneal_episodes", 0, 0, 1e9,
+            "episodes over which the budget falls from its start, instead of algo.budget_anneal (0: use the fraction)");
+  // Runs made before session 6 had neither the run-relative gain nor the relative budget schedule.
+  s.legacy("algo.pid_ki_per_run", 0.0).legacy("algo.budget_start_ratio", 1.0).legacy("algo.budget_anneal", 0.0);
 }
 
 MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p, const EnvSpec& spec) {
@@ -68,13 +85,20 @@ MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p,
   m.ki = cfg.get_real("algo.pid_ki");
   m.kd = cfg.get_real("algo.pid_kd");
   m.budget = budget_from(cfg, spec.budget);
-  const double warmup_steps = cfg.get_real("algo.multiplier_warmup") * static_cast<double>(cfg.get_int("train.total_steps"));
-  m.warmup_episodes = static_cast<int64_t>(std::ceil(warmup_steps / std::max(1, spec.max_episode_steps)));
+  // The fractions of the run below become episodes of spec.max_episode_steps.
+  const int64_t planned = cfg.get_int("train.schedule_steps");
+  const double run_episodes = static_cast<double>(planned > 0 ? planned : cfg.get_int("train.total_steps")) /
+                              std::max(1, spec.max_episode_steps);
+  const double ki_per_run = cfg.get_real("algo.pid_ki_per_run");
+  if (ki_per_run > 0) m.ki = ki_per_run / std::max(1.0, run_episodes);
+  m.warmup_episodes = static_cast<int64_t>(std::ceil(cfg.get_real("algo.multiplier_warmup") * run_episodes - 1e-9));
   m.window = static_cast<int>(cfg.get_int("algo.cost_window"));
   m.error_clip = cfg.get_real("algo.cost_error_clip");
   const double start = cfg.get_real("algo.budget_start");
-  m.budget_start = start < 0 ? m.budget : start;
-  m.anneal_episodes = static_cast<int>(cfg.get_int("algo.budget_anneal_episodes"));
+  m.budget_start = start >= 0 ? start : m.budget * cfg.get_real("algo.budget_start_ratio");
+  const int64_t anneal_episodes = cfg.get_int("algo.budget_anneal_episodes");
+  m.anneal_episodes = static_cast<int>(anneal_episodes > 0 ? anneal_episodes
+                                                            : std::ceil(cfg.get_real("algo.budget_anneal") * run_episodes - 1e-9));
   return m;
 }
 

@@ -6,10 +6,10 @@
 // steps, so that one learning rate finds multipliers of 0.01 and of 10 alike (the right scale depends on
 // how large the cost critic is next to the reward critic); and Jc the mean cost of the last `window` training episodes
 // of the learning policy (warm-up episodes of random actions are not reported).
-// Optionally the budget is annealed: it starts at `budget_start` and falls linearly to `budget` over the
-// first `anneal_episodes` reported episodes, so that an agent first learns the task with a loose
-// constraint and tightens it gradually, instead of freezing under a multiplier that the first,
-// unavoidably costly episodes drove high (measured on cartpole_swingup_safe, docs/results.md).
+// The budget is annealed (by default from 4 budgets over the first 20% of the run): it starts at
+// `budget_start` and falls linearly to `budget` over the first `anneal_episodes` reported episodes, so
+// that violations of a few budgets made while the task is being learned do not yet drive the
+// multiplier, while violations of many budgets do from the first episode (multiplier.cpp says why).
 #include <cstdint>
 #include <deque>
 #include <iosfwd>
@@ -44,8 +44,8 @@ void add_budget_key(Schema& s);
 void add_pid_keys(Schema& s, double kp, double ki);
 // algo.budget, where < 0 means the environment's budget.
 double budget_from(const Config& cfg, double env_budget);
-// algo.budget < 0 means the environment's budget; the warm-up fraction of train.total_steps becomes
-// episodes of spec.max_episode_steps.
+// algo.budget < 0 means the environment's budget; the fractions of train.total_steps (warm-up, budget
+// annealing, the run-relative integral gain) become episodes of spec.max_episode_steps.
 MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& prefix, const EnvSpec& spec);
 
 class CostMultiplier {

@@ -6,10 +6,9 @@
 // range of the multiplier differs by orders of magnitude between worlds. Multiplying the safety
 // gradient by the ratio of the running mean pulls makes beta = 1 mean "as strong as the reward, on
 // average", on every world, so one multiplier rule serves them all. algo.scale_max caps the factor;
-// by default it does not: on cartpole_swingup_safe, where the reward critic pulls ~4x harder than
-// the safety critic, the factor amplifies safety and the cart froze after its first swings, while a cap
-// of 1 kept it swinging but let the multiplier reach only 1.1 in 200k steps at 10x the budget
-// (docs/results.md, session 5).
+// by default it does not: on pendulum_safe the reward critic pulls 37-70x harder than the safety
+// critic, and capped at 1 the safety term missed the budget of 1 (cost 3-5); on cartpole_swingup_safe
+// (2-3x) the cap only slowed the multiplier (docs/results.md, session 6).
 #include <iosfwd>
 
 #include "base/config.hpp"

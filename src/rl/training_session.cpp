@@ -13,6 +13,11 @@ namespace ss {
 void add_loop_keys(Schema& s) {
   s.integer("seed", 0, 0, 4294967295.0, "one seed decides everything");
   s.integer("train.total_steps", 100000, 1, 1e12, "environment steps in total (over all envs)");
+  s.integer("train.schedule_steps", 0, 0, 1e12,
+            "the run length that settings given as fractions of a run are planned for (the multiplier's warm-up, "
+            "budget annealing and integral gain; 0: train.total_steps); a resume that changes train.total_steps "
+            "sets it to the length the run started with, so the schedule carries on as planned");
+  s.legacy("train.schedule_steps", int64_t{0});
   s.integer("train.num_envs", 1, 1, 1024, "environments stepped in lockstep");
   s.integer("train.eval_every", 5000, 1, 1e12, "env steps between evaluations (one metrics row each)");
   s.integer("train.eval_episodes", 5, 1, 10000, "episodes per evaluation, mean action");

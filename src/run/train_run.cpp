@@ -88,7 +88,13 @@ Config resume_config(const fs::path& dir, const std::vector<std::string>& overri
                         "changed when resuming (anything else would make the run something it was not)");
   if (!fs::exists(dir / "config.yaml"))
     throw std::runtime_error(dir.string() + " holds no run (no config.yaml) to resume");
-  return (host ? RunReader(dir, *host) : RunReader(dir)).config(overrides);  // checked before it is used
+  const RunReader reader = host ? RunReader(dir, *host) : RunReader(dir);
+  Config cfg = reader.config(overrides);  // checked before it is used
+  // A longer (or shorter) run keeps the schedules it was planned with (multiplier_config_from).
+  const int64_t started_with = reader.config().get_int("train.total_steps");
+  if (cfg.get_int("train.schedule_steps") == 0 && cfg.get_int("train.total_steps") != started_with)
+    cfg.set("train.schedule_steps", started_with);
+  return cfg;
 }
 
 TrainRunOutcome train_run(const TrainRunRequest& request) {

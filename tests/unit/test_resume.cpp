@@ -31,9 +31,10 @@ std::vector<std::string> with(std::vector<std::string> keys, const std::vector<s
 void check_resume(const std::string& name, const std::vector<std::string>& keys) {
   const TempDir dir(name);
   const fs::path whole = dir / "whole", split_run = dir / "split";
-  auto r = train(whole, with(keys, {"train.total_steps=4000"}));
+  // Both planned for 4000 steps, so that the schedules set as fractions of a run agree from the start.
+  auto r = train(whole, with(keys, {"train.total_steps=4000", "train.schedule_steps=4000"}));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  r = train(split_run, with(keys, {"train.total_steps=2000"}));
+  r = train(split_run, with(keys, {"train.total_steps=2000", "train.schedule_steps=4000"}));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   ASSERT_TRUE(fs::exists(split_run / "checkpoint.bin"));
   r = run_command(safesac() + "train --resume " + split_run.string() + " train.total_steps=4000 train.progress=off");
@@ -55,6 +56,17 @@ TEST(Resume, SafeSacWithOptionsAndSacLagAreBitExact) {
 }
 
 TEST(Resume, CartpoleSacIsBitExact) { check_resume("resume-cartpole", kCartpoleSac); }
+
+TEST(Resume, ALongerRunKeepsTheScheduleItStartedWith) {
+  const TempDir dir("resume-schedule");
+  auto r = train(dir / "run", with(kPendulumSafeSac, {"train.total_steps=2000"}));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_command(safesac() + "train --resume " + (dir / "run").string() + " train.total_steps=3000 train.progress=off");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string config = read_text(dir / "run" / "config.yaml");
+  EXPECT_NE(config.find("\n  schedule_steps: 2000\n"), std::string::npos) << config;
+  EXPECT_NE(config.find("\n  total_steps: 3000\n"), std::string::npos) << config;
+}
 
 TEST(Resume, RefusesOverridesThatChangeTheRun) {
   const TempDir dir("resume-refuse");
@@ -108,7 +120,9 @@ void interrupted_run_matches(const std::string& name, int sig) {
     ASSERT_TRUE(WIFEXITED(status)) << read_text(dir / "log.txt");
     const int code = WEXITSTATUS(status);
     EXPECT_TRUE(code == 128 + sig || code == 0) << code << "\n" << read_text(dir / "log.txt");
-    if (code != 0) EXPECT_NE(read_text(dir / "log.txt").find("--resume"), std::string::npos);
+    if (code != 0) {
+      EXPECT_NE(read_text(dir / "log.txt").find("--resume"), std::string::npos);
+    }
   }
   // The checkpoint left behind (the latest complete one) is intact and its rows are on disk.
   r = run_command(safesac() + "eval " + run.string() + " --episodes 1 --out " + (dir / "e.json").string());

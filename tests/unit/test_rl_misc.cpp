@@ -2,6 +2,7 @@
 // Vectorised runner, multipliers, classification metrics.
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -25,13 +26,14 @@ EnvSpec spec_with_budget(double budget, int episode_steps) {
 }
 
 // The schema's multiplier (SAC-Lag's lambda) for a budget of 25 as a plain, unclipped integrator from
-// the first episode, for the tests to change a few fields of.
+// the first episode against a fixed budget, for the tests to change a few fields of.
 MultiplierConfig default_multiplier() {
   MultiplierConfig m =
       multiplier_config_from(defaults_of(run_schema("saclag", "pendulum")), "lambda", spec_with_budget(25.0, 1000));
   m.form = MultiplierConfig::Form::plain;
   m.error_clip = 0.0;
   m.warmup_episodes = 0;
+  m.anneal_episodes = 0;
   return m;
 }
 
@@ -139,6 +141,39 @@ TEST(CostMultiplier, WarmupHoldsTheInitialValueForAFractionOfTheRun) {
   EXPECT_EQ(m.value(), 0.3);
   m.on_episode_end(100.0);
   EXPECT_GT(m.value(), 0.3);
+}
+
+TEST(CostMultiplier, GainAndBudgetScheduleFollowTheRunLength) {
+  // 200k steps of 1000-step episodes: 200 episodes; 1M: 1000. The integral can rise by 5 over either
+  // run, and the budget falls from 4 budgets over the first 20% of the episodes of either.
+  Config cfg = defaults_of(run_schema("safesac", "pendulum"));
+  for (const auto& [steps, ki, anneal] : {std::tuple{int64_t{200000}, 0.025, 40}, std::tuple{int64_t{1000000}, 0.005, 200}}) {
+    cfg.set("train.total_steps", steps);
+    const MultiplierConfig c = multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000));
+    EXPECT_NEAR(c.ki, ki, 1e-12);
+    EXPECT_EQ(c.anneal_episodes, anneal);
+    EXPECT_DOUBLE_EQ(c.budget_start, 100.0);
+    EXPECT_EQ(c.warmup_episodes, 0);
+  }
+  // The explicit forms still win: a per-episode gain, a budget in cost units, episodes.
+  cfg.set("algo.pid_ki_per_run", 0.0);
+  cfg.set("algo.pid_ki", 0.003);
+  cfg.set("algo.budget_start", 60.0);
+  cfg.set("algo.budget_anneal_episodes", int64_t{7});
+  const MultiplierConfig e = multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000));
+  EXPECT_DOUBLE_EQ(e.ki, 0.003);
+  EXPECT_DOUBLE_EQ(e.budget_start, 60.0);
+  EXPECT_EQ(e.anneal_episodes, 7);
+  // The annealed budget: violations under 4 budgets do not raise the multiplier in the first episode.
+  MultiplierConfig c = multiplier_config_from(defaults_of(run_schema("safesac", "pendulum")), "beta",
+                                              spec_with_budget(25.0, 1000));
+  c.window = 1;
+  CostMultiplier tolerant(c);
+  tolerant.on_episode_end(90.0);
+  EXPECT_EQ(tolerant.value(), 0.0);
+  CostMultiplier strict(c);
+  strict.on_episode_end(800.0);
+  EXPECT_GT(strict.value(), 0.0);
 }
 
 TEST(CostMultiplier, DefaultPidLetsGoAsSoonAsTheCostFalls) {
