@@ -89,16 +89,19 @@ MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p,
   const int64_t planned = cfg.get_int("train.schedule_steps");
   const double run_episodes = static_cast<double>(planned > 0 ? planned : cfg.get_int("train.total_steps")) /
                               std::max(1, spec.max_episode_steps);
+  // 1e-9: a fraction such as 0.1 of 250 episodes is 25, not 26 after rounding.
+  const auto episodes_of = [&](const char* fraction_key) {
+    return static_cast<int64_t>(std::ceil(cfg.get_real(fraction_key) * run_episodes - 1e-9));
+  };
   const double ki_per_run = cfg.get_real("algo.pid_ki_per_run");
   if (ki_per_run > 0) m.ki = ki_per_run / std::max(1.0, run_episodes);
-  m.warmup_episodes = static_cast<int64_t>(std::ceil(cfg.get_real("algo.multiplier_warmup") * run_episodes - 1e-9));
+  m.warmup_episodes = episodes_of("algo.multiplier_warmup");
   m.window = static_cast<int>(cfg.get_int("algo.cost_window"));
   m.error_clip = cfg.get_real("algo.cost_error_clip");
   const double start = cfg.get_real("algo.budget_start");
   m.budget_start = start >= 0 ? start : m.budget * cfg.get_real("algo.budget_start_ratio");
   const int64_t anneal_episodes = cfg.get_int("algo.budget_anneal_episodes");
-  m.anneal_episodes = static_cast<int>(anneal_episodes > 0 ? anneal_episodes
-                                                            : std::ceil(cfg.get_real("algo.budget_anneal") * run_episodes - 1e-9));
+  m.anneal_episodes = static_cast<int>(anneal_episodes > 0 ? anneal_episodes : episodes_of("algo.budget_anneal"));
   return m;
 }
 
