@@ -3,6 +3,8 @@
 #include <istream>
 #include <ostream>
 
+#include "nn/parallel.hpp"
+
 namespace ss {
 
 TwinCritic::TwinCritic(int obs_dim, int act_dim, const CriticConfig& cfg, int batch, Pessimism pessimism, Rng& rng)
@@ -31,36 +33,45 @@ void TwinCritic::combine(const nn::Matrix& a, const nn::Matrix& b, nn::Matrix& o
     out = a.cwiseMax(b);
 }
 
+// The two critics of a twin never read each other's state until their results are combined, so each
+// call below runs them as two items of nn::parallel_items: on two engine threads at the same time, with
+// the same numbers as one after the other (each critic's arithmetic does not depend on the thread).
+
 void TwinCritic::target_value(nn::ConstMatrixRef xa, nn::Matrix& out) {
-  const nn::Matrix& t1 = nn::forward(target_[0], ws_->net[0], xa);
-  const nn::Matrix& t2 = nn::forward(target_[1], ws_->net[1], xa);
-  combine(t1, t2, out);
+  const nn::Matrix* t[2];
+  nn::parallel_items(2, [&](int k) { t[k] = &nn::forward(target_[k], ws_->net[k], xa); });
+  combine(*t[0], *t[1], out);
 }
 
 bool TwinCritic::update(nn::ConstMatrixRef xa, nn::ConstMatrixRef y) {
   const Eigen::Index B = y.cols();
   const float inv_b = 1.0f / static_cast<float>(B);
   const float two_inv_b = 2.0f * inv_b;
-  double loss = 0.0, mean = 0.0;
-  for (int k = 0; k < 2; ++k) {
+  double sq[2], sum[2];
+  nn::GradStats stats[2];
+  nn::parallel_items(2, [&](int k) {
     const nn::Matrix& q = nn::forward(q_[k], ws_->net[k], xa);
     // Loss mean_j (q_j - y_j)^2 and its gradient 2 (q_j - y_j) / B in one pass.
-    double sq = 0.0, sum = 0.0;
+    double sq_k = 0.0, sum_k = 0.0;
     float* d = dout_[k].data();
     for (Eigen::Index j = 0; j < B; ++j) {
       const float r = q(0, j) - y(0, j);
       d[j] = r * two_inv_b;
-      sq += static_cast<double>(r) * r;
-      sum += q(0, j);
+      sq_k += static_cast<double>(r) * r;
+      sum_k += q(0, j);
     }
-    loss += sq / static_cast<double>(B);
-    mean += sum / static_cast<double>(B) * 0.5;
+    sq[k] = sq_k;
+    sum[k] = sum_k;
     nn::backward(q_[k], ws_->net[k], dout_[k], &grad_[k], nullptr);
+    stats[k] = nn::grad_stats(grad_[k]);
+  });
+  if (!stats[0].finite || !stats[1].finite) return false;
+  nn::parallel_items(2, [&](int k) { adam_[k].step(q_[k], grad_[k], stats[k].norm); });
+  double loss = 0.0, mean = 0.0;
+  for (int k = 0; k < 2; ++k) {
+    loss += sq[k] / static_cast<double>(B);
+    mean += sum[k] / static_cast<double>(B) * 0.5;
   }
-  const nn::GradStats s0 = nn::grad_stats(grad_[0]), s1 = nn::grad_stats(grad_[1]);
-  if (!s0.finite || !s1.finite) return false;
-  adam_[0].step(q_[0], grad_[0], s0.norm);
-  adam_[1].step(q_[1], grad_[1], s1.norm);
   last_loss_ = loss * 0.5;  // mean over the two critics
   last_mean_ = mean;
   epoch.loss.add(last_loss_);
@@ -69,8 +80,10 @@ bool TwinCritic::update(nn::ConstMatrixRef xa, nn::ConstMatrixRef y) {
 }
 
 void TwinCritic::value_and_action_grad(nn::ConstMatrixRef xa, nn::Matrix& value, nn::Matrix& grad_action) {
-  const nn::Matrix& q1 = nn::forward(q_[0], ws_->net[0], xa);
-  const nn::Matrix& q2 = nn::forward(q_[1], ws_->net[1], xa);
+  const nn::Matrix* q[2];
+  nn::parallel_items(2, [&](int k) { q[k] = &nn::forward(q_[k], ws_->net[k], xa); });
+  const nn::Matrix& q1 = *q[0];
+  const nn::Matrix& q2 = *q[1];
   combine(q1, q2, value);
   // The gradient of min/max flows only into the critic that was selected for each sample (d value/dQ = 1
   // there, 0 for the other critic): each critic backpropagates just its selected samples, and only to the
@@ -82,10 +95,11 @@ void TwinCritic::value_and_action_grad(nn::ConstMatrixRef xa, nn::Matrix& value,
     const int k = first ? 0 : 1;
     selected_[k][count[k]++] = j;
   }
-  for (int k = 0; k < 2; ++k) {
+  nn::parallel_items(2, [&](int k) {
     nn::backward_input(q_[k], ws_->net[k], ones_, selected_[k].data(), count[k], obs_dim_, grad_sel_[k].data(), act_dim_);
+  });
+  for (int k = 0; k < 2; ++k)
     for (int c = 0; c < count[k]; ++c) grad_action.col(selected_[k][c]) = grad_sel_[k].col(c);
-  }
 }
 
 bool TwinCritic::share_workspaces(const TwinCritic& other) {
@@ -95,7 +109,7 @@ bool TwinCritic::share_workspaces(const TwinCritic& other) {
 }
 
 void TwinCritic::update_targets(float tau) {
-  for (int k = 0; k < 2; ++k) nn::polyak_update(target_[k], q_[k], tau);
+  nn::parallel_items(2, [&](int k) { nn::polyak_update(target_[k], q_[k], tau); });
 }
 
 void TwinCritic::save(std::ostream& out) const {

@@ -275,9 +275,10 @@ void run_bench(const BenchArgs& args) {
     print_rule();
     if (bench::threads_supported()) {
       group_name = "threads";
-      std::printf("two threads (nn::set_num_threads(2), i.e. train.threads=2): large products split by rows\n");
+      std::printf("two threads (nn::set_num_threads(2), i.e. train.threads=2): the two critics of each twin at once, "
+                  "large products outside them split by rows\n");
       for (const std::string& env : envs)
-        for (const Size& s : {Size{128, 256}, Size{256, 256}})
+        for (const Size& s : {Size{64, 256}, Size{128, 256}, Size{256, 256}})
           run_group({{"sac", env, s.hidden, s.batch, 1, {}},
                      {"sac", env, s.hidden, s.batch, 2, {}},
                      {"safesac", env, s.hidden, s.batch, 1, {}},

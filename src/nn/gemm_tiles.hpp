@@ -236,7 +236,7 @@ struct RowTileJob {
 template <class Rows>
 bool split_row_tiles(Index tiles, double macs, const Rows& rows) {
   const int threads = num_threads();
-  if (threads <= 1 || tiles < 2 || macs < kParallelMacs) return false;
+  if (threads <= 1 || tiles < 2 || macs < kParallelMacs || inside_parallel_region()) return false;
   RowTileJob<Rows> job{&rows, tiles};
   parallel_run(static_cast<int>(std::min<Index>(threads, tiles)), &RowTileJob<Rows>::run, &job);
   return true;

@@ -25,6 +25,14 @@ namespace {
 // the OS has not scheduled (a busy shared machine) therefore costs nothing instead of stalling the
 // product. Waiting spins briefly (products come back to back) and then sleeps on the atomic (futex).
 constexpr int kSpins = 4000;
+
+thread_local bool t_inside_region = false;
+
+// Marks the current thread as running a part for as long as it lives.
+struct RegionMark {
+  RegionMark() { t_inside_region = true; }
+  ~RegionMark() { t_inside_region = false; }
+};
 enum WorkerState : int { kIdle = 0, kAssigned = 1, kClaimed = 2, kDone = 3, kCancelled = 4 };
 
 class Pool {
@@ -66,7 +74,10 @@ class Pool {
     for (int w = 1; w <= workers; ++w) state_[w].store(kAssigned, std::memory_order_release);
     generation_.fetch_add(1, std::memory_order_release);
     generation_.notify_all();
-    fn(ctx, 0);
+    {
+      RegionMark mark;
+      fn(ctx, 0);
+    }
     for (int w = 1; w <= workers; ++w) {
       int expected = kAssigned;
       if (state_[w].compare_exchange_strong(expected, kCancelled, std::memory_order_acq_rel)) continue;
@@ -95,7 +106,10 @@ class Pool {
       if (stop_.load(std::memory_order_relaxed)) return;
       int expected = kAssigned;
       if (!state_[index].compare_exchange_strong(expected, kClaimed, std::memory_order_acq_rel)) continue;
-      if (index < parts_) fn_(ctx_, index);
+      if (index < parts_) {
+        RegionMark mark;
+        fn_(ctx_, index);
+      }
       state_[index].store(kDone, std::memory_order_release);
       state_[index].notify_one();
     }
@@ -132,6 +146,7 @@ int num_threads() { return pool().size(); }
 
 namespace detail {
 void parallel_run(int parts, void (*fn)(void*, int), void* ctx) { pool().run(parts, fn, ctx); }
+bool inside_parallel_region() { return t_inside_region; }
 }  // namespace detail
 
 }  // namespace ss::nn

@@ -156,10 +156,12 @@ TEST(AllocUpdate, FullUpdatesDoNotAllocateInBf16) {
   nn::set_precision(nn::Precision::fp32);
 }
 
-// The engine splits large products by rows and computes each element identically on any thread: the
-// complete learner state after a few updates is bit-identical with 1 and 2 threads.
+// The engine runs the two critics of each twin at once and splits large products by rows, and computes
+// each element identically on any thread: the complete learner state after a few updates is
+// bit-identical with 1 and 2 threads, at small and large widths.
 TEST(AllocUpdate, WorkerThreadsDoNotChangeResults) {
-  for (const Case& c : {Case{"safesac", 60, 2, 256, 256}, Case{"sac", 3, 1, 256, 128}}) {
+  for (const Case& c : {Case{"safesac", 60, 2, 256, 256}, Case{"sac", 3, 1, 256, 128}, Case{"sac", 3, 1, 64, 100},
+                        Case{"safesac", 60, 2, 64, 256, "exp_cost"}, Case{"saclag", 60, 2, 64, 256}}) {
     std::string states[2];
     for (int t = 0; t < 2; ++t) {
       nn::set_num_threads(t + 1);
