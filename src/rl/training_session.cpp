@@ -27,8 +27,9 @@ void add_loop_keys(Schema& s) {
   s.integer("train.video_every", 0, 0, 1e12,
             "env steps between evaluation videos, written to DIR/videos/step_N.mp4 (0: none)");
   s.integer("train.threads", 1, 1, 8,
-            "threads of the NN engine: large products are split by rows (results are bit-identical for any "
-            "value; pays only at 128+ wide networks on idle cores, see docs/performance.md)");
+            "threads of the NN engine: the two critics of each twin run at once and large products are split "
+            "by rows (results are bit-identical for any value; x1.1-1.9 per update with an idle second core, "
+            "see docs/performance.md)");
   s.string("train.precision", "fp32", {"fp32", "bf16"},
            "arithmetic of every network's matrix products: bf16 rounds their operands to bfloat16 and "
            "accumulates in fp32 (AVX512-BF16; parameters and Adam stay fp32); without it, fp32 with a notice");
