@@ -217,28 +217,15 @@ inline void row_tile(Index t, Index m, const Rows& rows) {
     rows.template operator()<1>(t, i0, tail_mask(r));
 }
 
-// Row tiles handed out one at a time to whichever thread asks next: a thread that is descheduled (shared
-// machine) holds up at most the tile it is computing. Which thread computes a tile does not change its
-// values, so the result is the same for any number of threads and any schedule.
-template <class Rows>
-struct RowTileJob {
-  const Rows* rows;
-  Index tiles;
-  std::atomic<Index> next{0};
-  static void run(void* self, int) {
-    auto* j = static_cast<RowTileJob*>(self);
-    for (Index t; (t = j->next.fetch_add(1, std::memory_order_relaxed)) < j->tiles;) (*j->rows)(t, t + 1);
-  }
-};
-
 // With more than one engine thread and a product of at least kParallelMacs, runs rows(t, t + 1) for every
 // row tile across the threads and returns true; otherwise does nothing and returns false.
 template <class Rows>
 bool split_row_tiles(Index tiles, double macs, const Rows& rows) {
   const int threads = num_threads();
   if (threads <= 1 || tiles < 2 || macs < kParallelMacs || inside_parallel_region()) return false;
-  RowTileJob<Rows> job{&rows, tiles};
-  parallel_run(static_cast<int>(std::min<Index>(threads, tiles)), &RowTileJob<Rows>::run, &job);
+  // Row tiles go out one at a time to whichever thread asks next (parallel_items): a descheduled thread
+  // holds up at most the tile it is computing, and which thread computes a tile does not change its values.
+  parallel_items(static_cast<int>(tiles), [&rows](int t) { rows(t, t + 1); });
   return true;
 }
 
