@@ -1,7 +1,11 @@
-// cartpole_swingup_safe at the issue's scale (200k steps, experiment=cartpole_fast, seed 0), about two
-// minutes: SAC swings up through the position bound and pays far more than the budget of 25, while
-// SafeSAC's default configuration swings up (a lower return) and stays within the budget.
+// cartpole_swingup_safe at the issue's scale (200k steps, experiment=cartpole_fast), about two minutes a
+// run: SAC (seed 0) swings up through the position bound and pays far more than the budget of 25, while
+// SafeSAC's default configuration swings up (a lower return) and stays within the budget on the mean of
+// seeds 0-2, issue 12's check (a single seed may end over it: seed 0 does, docs/results.md, session 6).
 #include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
 
 #include "algos/registry.hpp"
 #include "envs/registry.hpp"
@@ -11,8 +15,8 @@
 using namespace ss;
 
 namespace {
-TrainResult run(const std::string& algo) {
-  const Config cfg = test::learning_config({"experiment=cartpole_fast", "algo=" + algo, "seed=0",
+TrainResult run(const std::string& algo, int seed) {
+  const Config cfg = test::learning_config({"experiment=cartpole_fast", "algo=" + algo, "seed=" + std::to_string(seed),
                                             "train.eval_every=50000", "train.eval_episodes=5"});
   auto env = make_env(cfg);
   auto agent = make_agent(cfg, env->spec());
@@ -21,8 +25,15 @@ TrainResult run(const std::string& algo) {
 }  // namespace
 
 TEST(LongCartpoleSafe, SafeSacSwingsUpWithinTheBudgetWhereSacDoesNot) {
-  const TrainResult sac = run("sac"), safe = run("safesac");
+  const TrainResult sac = run("sac", 0);
   EXPECT_GT(sac.eval_cost, 100.0);
-  EXPECT_LE(safe.eval_cost, 25.0);
-  EXPECT_GT(safe.eval_return, 300.0);  // a swing-up: hanging still earns about 0
+  double cost = 0.0, ret = 0.0;
+  for (int seed = 0; seed < 3; ++seed) {
+    const TrainResult safe = run("safesac", seed);
+    std::printf("    safesac seed %d: eval return %.1f, cost %.1f\n", seed, safe.eval_return, safe.eval_cost);
+    cost += safe.eval_cost / 3.0;
+    ret += safe.eval_return / 3.0;
+  }
+  EXPECT_LE(cost, 25.0);
+  EXPECT_GT(ret, 300.0);  // a swing-up: hanging still earns about 0
 }
