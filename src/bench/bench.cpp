@@ -471,13 +471,15 @@ void set_threads(int threads) {
 #endif
 }
 
-EndToEnd run_end_to_end(const std::string& experiment, uint64_t seed, int threads) {
+EndToEnd run_end_to_end(const std::string& experiment, uint64_t seed, int threads,
+                        const std::vector<std::string>& overrides) {
   EndToEnd e;
   e.experiment = experiment;
   e.seed = seed;
   e.threads = threads;
   std::vector<std::string> ov = {"experiment=" + experiment, fmt::format("seed={}", seed), "train.progress=off"};
   if (threads_supported()) ov.push_back(fmt::format("train.threads={}", threads));
+  ov.insert(ov.end(), overrides.begin(), overrides.end());
   const double t0 = wall_seconds();
   const Config cfg = resolve_run_config(ov, "");
   auto probe = make_env(cfg);

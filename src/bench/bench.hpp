@@ -175,8 +175,10 @@ struct EndToEnd {
 };
 
 // Trains `experiment` (e.g. pendulum_fast) through the library like `safesac train` does (no run
-// directory). threads > 1 sets train.threads when the build has that key.
-EndToEnd run_end_to_end(const std::string& experiment, uint64_t seed, int threads);
+// directory), with `overrides` after the experiment's keys. threads > 1 sets train.threads when the
+// build has that key.
+EndToEnd run_end_to_end(const std::string& experiment, uint64_t seed, int threads,
+                        const std::vector<std::string>& overrides = {});
 
 // Whether this build supports train.threads / nn threading.
 bool threads_supported();

@@ -418,6 +418,7 @@ void run_bench(const BenchArgs& args) {
 
   // ---- End to end ------------------------------------------------------------------------------
   if (section("e2e")) {
+    constexpr int kProjectionFrom = 4000, kProjectionTo = 10000;
     std::printf("\nend to end: experiment=pendulum_fast (SAC, 10,000 steps, 64x64, batch 100), in process, wall time\n");
     json e2e = json::array();
     std::vector<double> walls, returns;
@@ -442,6 +443,29 @@ void run_bench(const BenchArgs& args) {
     if (bench::threads_supported()) run_e2e(0, 2);
     bench::set_threads(1);
     out["end_to_end"] = e2e;
+    // What users wait for: SafeSAC's million steps on point_goal1. Two runs that differ only in length
+    // (both past the warm-up, one final evaluation each) give the wall time per step of the training loop
+    // without startup and evaluation.
+    std::printf("\nprojection: SafeSAC, experiment=point_goal1_fast (64x64, batch 256), 1M steps, from the wall time "
+                "of steps %d-%d\n", kProjectionFrom, kProjectionTo);
+    json projection = json::array();
+    for (int threads : bench::threads_supported() ? std::vector<int>{1, 2} : std::vector<int>{1}) {
+      auto run_to = [&](int steps) {
+        return bench::run_end_to_end("point_goal1_fast", 0, threads,
+                                     {"algo=safesac", fmt::format("train.total_steps={}", steps),
+                                      "train.eval_every=1000000000", "train.eval_episodes=1", "train.checkpoint_every=0"})
+            .wall_seconds;
+      };
+      const double per_step = (run_to(kProjectionTo) - run_to(kProjectionFrom)) / (kProjectionTo - kProjectionFrom);
+      std::printf("  %d thread%s: %.3f ms per step -> %.1f minutes for 1M steps\n", threads, threads > 1 ? "s" : "",
+                  per_step * 1e3, per_step * 1e6 / 60.0);
+      std::fflush(stdout);
+      projection.push_back({{"threads", threads}, {"ms_per_step", per_step * 1e3}, {"minutes_1m", per_step * 1e6 / 60.0}});
+      if (threads == (bench::threads_supported() ? 2 : 1))
+        target("SafeSAC point_goal1 1M steps (projected), minutes", per_step * 1e6 / 60.0, 6.0, false);
+    }
+    bench::set_threads(1);
+    out["point_goal1_1m_projection"] = projection;
     std::vector<double> sorted = walls;
     std::sort(sorted.begin(), sorted.end());
     target("pendulum_fast end to end, 1 thread, median wall s", sorted[sorted.size() / 2], 2.0, false);
