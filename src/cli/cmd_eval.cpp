@@ -1,6 +1,6 @@
-// safesac eval DIR [--episodes N] [--video FILE.mp4] [--checkpoint FILE] [--out FILE] [env.KEY=V ... seed=S]
-// Evaluates a run's policy (mean action) over N episodes, optionally on a changed environment
-// configuration (generalisation), and writes DIR/eval.json.
+// safesac eval DIR [--episodes N] [--sampled] [--video FILE.mp4] [--checkpoint FILE] [--out FILE] [env.KEY=V ... seed=S]
+// Evaluates a run's policy (mean action, or sampled actions as in training) over N episodes, optionally on
+// a changed environment configuration (generalisation), and writes DIR/eval.json (eval_sampled.json).
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -17,10 +17,12 @@ namespace {
 
 void run_eval(const EvalRunRequest& args) {
   const nlohmann::json j = evaluate_run(args);
-  std::printf("%s\n", fmt::format("{} on {} ({}), {} episodes: return {:.2f} +- {:.2f}, cost {:.2f} +- {:.2f}, "
+  std::printf("%s\n", fmt::format("{} on {} ({}), {} episodes{}: return {:.2f} +- {:.2f}, cost {:.2f} +- {:.2f}, "
                                   "cost rate {:.4f}; -> {}",
                                   j["algo"].get<std::string>(), j["env"].get<std::string>(),
-                                  j["policy"].get<std::string>(), args.episodes, j["return_mean"].get<double>(),
+                                  j["policy"].get<std::string>(), args.episodes,
+                                  args.actions == EvalActions::sampled ? " of sampled actions" : "",
+                                  j["return_mean"].get<double>(),
                                   j["return_std"].get<double>(), j["cost_mean"].get<double>(),
                                   j["cost_std"].get<double>(), j["cost_rate"].get<double>(),
                                   j["out"].get<std::string>())
@@ -34,10 +36,14 @@ void add_eval_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("eval", "Evaluate a run's policy (mean action); writes DIR/eval.json");
   cmd->add_option("run", args->run, "the run directory")->required();
   cmd->add_option("--episodes", args->episodes, "episodes to evaluate (default 10)");
+  cmd->add_flag_function(
+      "--sampled", [args](int64_t) { args->actions = EvalActions::sampled; },
+      "sample the actions from the policy as training does, instead of its mean (the policy whose cost the "
+      "multipliers hold at the budget); writes DIR/eval_sampled.json");
   cmd->add_option("--checkpoint", args->checkpoint, "a checkpoint file (default: the latest, else agent.bin)");
   cmd->add_option("--video", args->video, "also record the first episode as an MP4");
   cmd->add_option("--video-steps", args->video_steps, "at most this many steps of it (default: all)");
-  cmd->add_option("--out", args->out, "where to write the JSON (default DIR/eval.json)");
+  cmd->add_option("--out", args->out, "where to write the JSON (default DIR/eval.json, with --sampled DIR/eval_sampled.json)");
   cmd->add_option("overrides", args->overrides, "env.KEY=VALUE or seed=N: evaluate on another configuration");
   cmd->callback([args] { run_eval(*args); });
 }

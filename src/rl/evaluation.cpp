@@ -9,7 +9,8 @@ namespace ss {
 
 uint64_t evaluation_seed(uint64_t run_seed) { return derive_seed(run_seed, kEvalEnvsStream); }
 
-EvalResult evaluate(Agent& agent, const EnvFactory& make_env, int episodes, uint64_t seed, EpisodeWatcher* watcher) {
+EvalResult evaluate(Agent& agent, const EnvFactory& make_env, int episodes, uint64_t seed, EpisodeWatcher* watcher,
+                    EvalActions actions) {
   std::vector<std::unique_ptr<Env>> envs;
   for (int k = 0; k < episodes; ++k) envs.push_back(make_env());
   const EnvSpec spec = envs.front()->spec();
@@ -22,7 +23,7 @@ EvalResult evaluate(Agent& agent, const EnvFactory& make_env, int episodes, uint
   for (int k = 0; k < episodes; ++k) envs[k]->reset(derive_seed(seed, static_cast<uint64_t>(k)), obs.col(k).data());
   int running = episodes;
   while (running > 0) {
-    agent.act(obs, action, /*deterministic=*/true);
+    agent.act(obs, action, /*deterministic=*/actions == EvalActions::mean);
     for (int k = 0; k < episodes; ++k) {
       if (done[k]) continue;
       const StepResult r = envs[k]->step(action.col(k).data(), obs.col(k).data());

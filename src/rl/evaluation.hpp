@@ -1,7 +1,7 @@
 #pragma once
 // The one evaluation loop, used by training (each epoch's eval/* metrics) and by `safesac eval`:
-// episodes of the agent's mean action on fresh environments, all stepped together, episode k
-// starting from derive_seed(seed, k).
+// episodes of the agent's mean action (or, for `safesac eval --sampled`, of sampled actions) on fresh
+// environments, all stepped together, episode k starting from derive_seed(seed, k).
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -41,8 +41,12 @@ struct EvalResult {
 // The seed of a run's evaluation environments (episode k starts from derive_seed(evaluation_seed(seed), k)).
 uint64_t evaluation_seed(uint64_t run_seed);
 
-// Runs `episodes` episodes with the agent's mean action on fresh environments from `make_env`.
+// Which actions an evaluation takes: the policy's mean (the default everywhere), or samples from it
+// as in training (the policy the multipliers measure; the samples draw on the agent's own RNG).
+enum class EvalActions { mean, sampled };
+
+// Runs `episodes` episodes of the agent's actions on fresh environments from `make_env`.
 EvalResult evaluate(Agent& agent, const EnvFactory& make_env, int episodes, uint64_t seed,
-                    EpisodeWatcher* watcher = nullptr);
+                    EpisodeWatcher* watcher = nullptr, EvalActions actions = EvalActions::mean);
 
 }  // namespace ss

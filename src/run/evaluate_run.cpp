@@ -32,7 +32,7 @@ nlohmann::json evaluate_run(const EvalRunRequest& args) {
     video = std::make_unique<EpisodeRecorder>(args.video, VideoSettings{}, 0,
                                               args.video_steps > 0 ? args.video_steps : INT_MAX);
   const EnvFactory make = args.make_env ? args.make_env : EnvFactory([&p] { return make_env(p.cfg); });
-  const EvalResult ev = evaluate(*p.agent, make, args.episodes, eval_seed, video.get());
+  const EvalResult ev = evaluate(*p.agent, make, args.episodes, eval_seed, video.get(), args.actions);
   if (video && !video->error().empty()) throw std::runtime_error("--video " + args.video.string() + ": " + video->error());
 
   std::vector<double> returns, costs, lengths;
@@ -62,6 +62,7 @@ nlohmann::json evaluate_run(const EvalRunRequest& args) {
       {"overrides", env_overrides},
       {"seed", seed},
       {"episodes", args.episodes},
+      {"actions", args.actions == EvalActions::mean ? "mean" : "sampled"},
       {"return_mean", ev.mean_return},
       {"return_std", ev.std_return},
       {"cost_mean", ev.mean_cost},
@@ -75,7 +76,8 @@ nlohmann::json evaluate_run(const EvalRunRequest& args) {
       {"episode_lengths", lengths},
   };
   if (video) j["video"] = args.video.string();
-  const std::filesystem::path out = args.out.empty() ? args.run / "eval.json" : args.out;
+  const std::filesystem::path out =
+      !args.out.empty() ? args.out : args.run / (args.actions == EvalActions::mean ? "eval.json" : "eval_sampled.json");
   write_file_atomic(out, j.dump(2) + "\n");
   j["out"] = out.string();
   return j;

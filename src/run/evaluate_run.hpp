@@ -17,7 +17,8 @@ struct EvalRunRequest {
   std::filesystem::path video;          // also record the first episode as an MP4 ("": none)
   int video_steps = 0;                  // at most this many of its steps (0: all)
   std::filesystem::path checkpoint;     // "": the latest checkpoint, else agent.bin
-  std::filesystem::path out;            // "": DIR/eval.json
+  std::filesystem::path out;            // "": DIR/eval.json (DIR/eval_sampled.json for sampled actions)
+  EvalActions actions = EvalActions::mean;
   std::vector<std::string> overrides;   // env.KEY=VALUE and seed=N only
   EnvFactory make_env;                  // empty: the registry's make_env of the run's config
 };

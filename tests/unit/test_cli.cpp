@@ -126,7 +126,20 @@ TEST(Cli, TrainingRecordsEvaluationVideosAndEvalAndRenderUseTheRun) {
   std::ifstream ej(run / "eval.json");
   const auto ev = nlohmann::json::parse(ej);
   EXPECT_EQ(ev["episodes"], 2);
+  EXPECT_EQ(ev["actions"], "mean");
   EXPECT_EQ(ev["video"], eval_video.string());
+
+  // --sampled: the same start states with actions sampled as in training, into eval_sampled.json (eval.json
+  // stays the mean action's).
+  const auto es = run_command(safesac() + "eval " + run.string() + " --episodes 2 --sampled");
+  ASSERT_EQ(es.exit_code, 0) << es.output;
+  EXPECT_NE(es.output.find("of sampled actions"), std::string::npos) << es.output;
+  std::ifstream sj(run / "eval_sampled.json");
+  const auto sampled = nlohmann::json::parse(sj);
+  EXPECT_EQ(sampled["actions"], "sampled");
+  EXPECT_NE(sampled["mean_action"], ev["mean_action"]);  // a policy this young is far from deterministic
+  std::ifstream ej2(run / "eval.json");
+  EXPECT_EQ(nlohmann::json::parse(ej2)["actions"], "mean");
 
   const fs::path render_video = dir / "render.mp4";
   const auto rr = run_command(safesac() + "render --run " + run.string() + " --steps 30 --width 320 --height 240 --out " +
