@@ -69,6 +69,11 @@ def test_evaluate_and_export_are_the_clis(tmp_path, short, cli):
     theirs = json.loads((tmp_path / "cli_eval.json").read_text())
     assert ours.pop("out") == str(tmp_path / "py_eval.json")
     assert ours == theirs == json.loads((tmp_path / "py_eval.json").read_text())
+    sampled = safesac.evaluate(run, episodes=3, sampled=True)
+    cli("eval", run, "--episodes", 3, "--sampled", "--out", tmp_path / "cli_sampled.json")
+    assert sampled.pop("out") == str(run / "eval_sampled.json")
+    assert sampled == json.loads((tmp_path / "cli_sampled.json").read_text())
+    assert sampled["actions"] == "sampled" and sampled["mean_action"] != ours["mean_action"]
     msg = safesac.export(run, tmp_path / "py.hpp")
     cli("export", run, "--out", tmp_path / "cli.hpp")
     assert "exported saclag on pendulum_safe" in msg

@@ -92,8 +92,9 @@ pyb::dict train(const std::vector<std::string>& overrides, const std::string& co
 
 pyb::object evaluate(const std::string& run, int episodes, const std::vector<std::string>& overrides,
                      const std::string& checkpoint, const std::string& video, int video_steps, const std::string& out,
-                     const pyb::object& env_source) {
+                     const pyb::object& env_source, bool sampled) {
   EvalRunRequest request;
+  request.actions = sampled ? EvalActions::sampled : EvalActions::mean;
   request.run = run;
   request.episodes = episodes;
   request.overrides = overrides;
@@ -153,7 +154,7 @@ void bind_runs(pyb::module_& m) {
   m.def("train", &train, pyb::arg("overrides"), pyb::arg("config_file"), pyb::arg("dir"), pyb::arg("overwrite"),
         pyb::arg("resume"), pyb::arg("env_source"), pyb::arg("progress"), pyb::arg("started"));
   m.def("evaluate", &evaluate, pyb::arg("run"), pyb::arg("episodes"), pyb::arg("overrides"), pyb::arg("checkpoint"),
-        pyb::arg("video"), pyb::arg("video_steps"), pyb::arg("out"), pyb::arg("env_source"));
+        pyb::arg("video"), pyb::arg("video_steps"), pyb::arg("out"), pyb::arg("env_source"), pyb::arg("sampled"));
   m.def(
       "export",
       [](const std::string& run, const std::string& out, const std::string& checkpoint, const std::string& ns) {
