@@ -158,7 +158,7 @@ void BM_Update(benchmark::State& state, const std::string& algo) {
     for (float& v : x) v = static_cast<float>(rng.normal());
     rb.add(o.data(), a.data(), rng.normal(), rng.uniform() < 0.1 ? 1.0 : 0.0, x.data(), false, false, t / 200);
   }
-  for (int e = 0; e < 20; ++e) agent->on_episode_end(0.0, 250.0);  // safety terms active
+  for (int e = 0; e < 20; ++e) agent->on_episode_end(0.0, 250.0, false);  // safety terms active
   for (int i = 0; i < 5; ++i) agent->update(rb);
   for (auto _ : state) agent->update(rb);
   const double macs = bench::update_arithmetic(cfg, spec, algo != "sac").macs();

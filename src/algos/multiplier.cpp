@@ -68,6 +68,11 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
          "the budget at the first episode in cost units, instead of algo.budget_start_ratio (-1: use the ratio)");
   s.integer("algo.budget_anneal_episodes", 0, 0, 1e9,
             "episodes over which the budget falls from its start, instead of algo.budget_anneal (0: use the fraction)");
+  s.string("algo.multiplier_episodes", "all", {"all", "mean_action"},
+           "the training episodes whose cost drives the multiplier: all of them (sampled actions), or only the "
+           "mean-action ones that train.mean_action_every interleaves (the policy the evaluations measure; the "
+           "schedules above then count those episodes only)");
+  s.legacy("algo.multiplier_episodes", std::string("all"));  // runs before session 7: every episode
   // Runs made before session 6 had neither the run-relative gain nor the relative budget schedule.
   s.legacy("algo.pid_ki_per_run", 0.0).legacy("algo.budget_start_ratio", 1.0).legacy("algo.budget_anneal", 0.0);
 }
@@ -87,8 +92,16 @@ MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p,
   m.budget = budget_from(cfg, spec.budget);
   // The fractions of the run below become episodes of spec.max_episode_steps.
   const int64_t planned = cfg.get_int("train.schedule_steps");
-  const double run_episodes = static_cast<double>(planned > 0 ? planned : cfg.get_int("train.total_steps")) /
-                              std::max(1, spec.max_episode_steps);
+  double run_episodes = static_cast<double>(planned > 0 ? planned : cfg.get_int("train.total_steps")) /
+                        std::max(1, spec.max_episode_steps);
+  m.mean_action_only = cfg.get_string("algo.multiplier_episodes") == "mean_action";
+  if (m.mean_action_only) {
+    const int64_t every = cfg.get_int("train.mean_action_every");
+    if (every <= 0)
+      throw ConfigError("algo.multiplier_episodes=mean_action: needs train.mean_action_every > 0 (no episode of "
+                        "the mean action would ever reach the multiplier)");
+    run_episodes /= static_cast<double>(every);  // the multiplier sees one episode in `every`
+  }
   // 1e-9: a fraction such as 0.1 of 250 episodes is 25, not 26 after rounding.
   const auto episodes_of = [&](const char* fraction_key) {
     return static_cast<int64_t>(std::ceil(cfg.get_real(fraction_key) * run_episodes - 1e-9));
@@ -131,7 +144,8 @@ double CostMultiplier::current_budget() const {
   return cfg_.budget_start + (cfg_.budget - cfg_.budget_start) * progress;
 }
 
-void CostMultiplier::on_episode_end(double episode_cost) {
+void CostMultiplier::on_episode_end(double episode_cost, bool mean_action) {
+  if (cfg_.mean_action_only && !mean_action) return;
   recent_.push_back(episode_cost);
   while (static_cast<int>(recent_.size()) > cfg_.window) recent_.pop_front();
   const double jc = recent_cost();

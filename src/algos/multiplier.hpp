@@ -5,7 +5,8 @@
 // with e = (Jc - d) / d', d' = max(d, 1); log form: log lambda <- log lambda + lr log((Jc + 1) / (d + 1)), multiplicative
 // steps, so that one learning rate finds multipliers of 0.01 and of 10 alike (the right scale depends on
 // how large the cost critic is next to the reward critic); and Jc the mean cost of the last `window` training episodes
-// of the learning policy (warm-up episodes of random actions are not reported).
+// of the learning policy (warm-up episodes of random actions are not reported), or of its mean-action
+// episodes only (algo.multiplier_episodes=mean_action with train.mean_action_every).
 // The budget is annealed (by default from 4 budgets over the first 20% of the run): it starts at
 // `budget_start` and falls linearly to `budget` over the first `anneal_episodes` reported episodes, so
 // that violations of a few budgets made while the task is being learned do not yet drive the
@@ -34,6 +35,7 @@ struct MultiplierConfig {
   int window;
   double error_clip;      // plain and PID: |error| <= error_clip (0: unclipped)
   int64_t warmup_episodes;  // the multiplier keeps its initial value for this many reported episodes
+  bool mean_action_only;    // learn only from episodes of the mean action (the others are ignored)
 };
 
 // Declares `<prefix>_init`, `<prefix>_lr`, ... under algo.* (prefix "lambda" or "beta").
@@ -54,7 +56,8 @@ class CostMultiplier {
   double value() const { return value_; }
   double recent_cost() const;  // mean episodic cost over the window (NaN before any episode)
   double current_budget() const;  // the budget in force now (annealed, then cfg.budget)
-  void on_episode_end(double episode_cost);
+  // mean_action: the episode took the policy's mean action (with cfg.mean_action_only, only those count).
+  void on_episode_end(double episode_cost, bool mean_action = false);
   // recent_episode_cost and budget (the value itself its owner reports under its own name).
   void write_metrics(MetricsRow& row) const;
 

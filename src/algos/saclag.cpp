@@ -75,7 +75,9 @@ void SacLag::add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob)
   grad_log_prob *= norm;
 }
 
-void SacLag::on_episode_end(double, double episode_cost) { lambda_.on_episode_end(episode_cost); }
+void SacLag::on_episode_end(double, double episode_cost, bool mean_action) {
+  lambda_.on_episode_end(episode_cost, mean_action);
+}
 
 void SacLag::write_metrics(MetricsRow& row, const ReplayBuffer& replay) {
   Sac::write_metrics(row, replay);

@@ -25,7 +25,7 @@ class SacLag final : public Sac {
   SacLag(const SacLagConfig& cfg, const EnvSpec& spec, uint64_t seed);
 
   void update(const ReplayBuffer& replay) override;
-  void on_episode_end(double episode_return, double episode_cost) override;
+  void on_episode_end(double episode_return, double episode_cost, bool mean_action) override;
   void write_metrics(MetricsRow& row, const ReplayBuffer& replay) override;
   void save(std::ostream& out) const override;
   void load(std::istream& in) override;

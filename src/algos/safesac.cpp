@@ -174,7 +174,9 @@ void SafeSac::add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob
   }
 }
 
-void SafeSac::on_episode_end(double, double episode_cost) { beta_multiplier_.on_episode_end(episode_cost); }
+void SafeSac::on_episode_end(double, double episode_cost, bool mean_action) {
+  beta_multiplier_.on_episode_end(episode_cost, mean_action);
+}
 
 void SafeSac::write_metrics(MetricsRow& row, const ReplayBuffer& replay) {
   Sac::write_metrics(row, replay);

@@ -44,7 +44,7 @@ class SafeSac final : public Sac {
   void update(const ReplayBuffer& replay) override;
   void write_metrics(MetricsRow& row, const ReplayBuffer& replay) override;
   // beta_mode budget: the episode's cost moves beta toward meeting the budget (other modes ignore it).
-  void on_episode_end(double episode_return, double episode_cost) override;
+  void on_episode_end(double episode_return, double episode_cost, bool mean_action) override;
   void save(std::ostream& out) const override;
   void load(std::istream& in) override;
   void save_epoch_state(std::ostream& out) const override;

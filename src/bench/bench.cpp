@@ -328,7 +328,7 @@ void prepare(const UpdateCase& c, PreparedUpdate& p) {
   fill_random_replay(*p.replay, 20000, 4242);
   // Episodes far over budget make SAC-Lag's lambda and SafeSAC's beta (budget mode) positive, so that the
   // cost/safety critics enter the actor loss as they do in a constrained run.
-  for (int e = 0; e < 20; ++e) p.agent->on_episode_end(0.0, 10.0 * std::max(1.0, p.spec.budget));
+  for (int e = 0; e < 20; ++e) p.agent->on_episode_end(0.0, 10.0 * std::max(1.0, p.spec.budget), false);
   MetricsRow row;
   p.agent->write_metrics(row, *p.replay);  // also resets the accumulators (and may allocate: not timed)
   UpdateResult& r = p.result;

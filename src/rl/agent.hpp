@@ -16,8 +16,9 @@ class Agent {
   virtual void act(nn::ConstMatrixRef obs, nn::MatrixRef action, bool deterministic) = 0;
   // One gradient step on data from the replay buffer.
   virtual void update(const ReplayBuffer& replay) = 0;
-  // Called by the trainer at the end of every training episode (multipliers use episodic cost).
-  virtual void on_episode_end(double /*episode_return*/, double /*episode_cost*/) {}
+  // Called by the trainer at the end of every training episode (multipliers use episodic cost);
+  // mean_action: the episode acted with the mean action (train.mean_action_every), not with samples.
+  virtual void on_episode_end(double /*episode_return*/, double /*episode_cost*/, bool /*mean_action*/) {}
   // Adds this epoch's averaged losses and diagnostics to `row`, then resets the accumulators.
   virtual void write_metrics(MetricsRow& row, const ReplayBuffer& replay) = 0;
   // Complete learner state (networks, optimisers, temperatures, multipliers, RNG).

@@ -14,6 +14,11 @@ void add_trainer_keys(Schema& s) {
   s.integer("train.update_after", 1000, 1, 1e12, "gradient updates start after this many transitions");
   s.integer("train.updates_per_step", 1, 1, 1000, "gradient steps per environment step");
   s.integer("train.replay_size", 1000000, 1, 1e9, "replay buffer capacity (transitions)");
+  s.integer("train.mean_action_every", 0, 0, 1000000,
+            "every Nth training episode acts with the policy's mean action instead of samples (its transitions "
+            "are stored like the others), so that a multiplier can learn from the cost of the policy every "
+            "evaluation measures (algo.multiplier_episodes=mean_action); 0: none. One environment only");
+  s.legacy("train.mean_action_every", int64_t{0});  // runs before session 7 sampled every episode
 }
 
 TrainerConfig trainer_config_from(const Config& cfg) {
@@ -23,8 +28,21 @@ TrainerConfig trainer_config_from(const Config& cfg) {
   t.update_after = cfg.get_int("train.update_after");
   t.updates_per_step = static_cast<int>(cfg.get_int("train.updates_per_step"));
   t.replay_size = cfg.get_int("train.replay_size");
+  t.mean_action_every = static_cast<int>(cfg.get_int("train.mean_action_every"));
+  if (t.mean_action_every > 0 && t.num_envs > 1)
+    throw ConfigError("train.mean_action_every: needs train.num_envs=1 (the action mode is per episode)");
   return t;
 }
+
+namespace {
+// Whether the running episode (or, with `ended`, the one count_step has just counted) takes the mean
+// action: every mean_action_every-th, by the episodes completed so far (one environment).
+bool mean_action_episode(const TrainerConfig& cfg, const TrainerState& st, bool ended = false) {
+  if (cfg.mean_action_every <= 0) return false;
+  const int64_t index = st.total_episodes - (ended ? 1 : 0);
+  return index % cfg.mean_action_every == cfg.mean_action_every - 1;
+}
+}  // namespace
 
 TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& agent, const MetricsSink& sink,
                   const TrainHooks& hooks) {
@@ -43,14 +61,15 @@ TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& a
       for (Eigen::Index k = 0; k < action.size(); ++k)
         action.data()[k] = static_cast<float>(st.warmup_rng.uniform(-1.0, 1.0));
     } else {
-      agent.act(vec.obs(), action, /*deterministic=*/false);
+      agent.act(vec.obs(), action, /*deterministic=*/mean_action_episode(cfg, st));
     }
     ended.clear();
     const double step_cost = vec.step(action, &replay, ended);
     session.count_step(step_cost, ended, [&](const EpisodeEnd& e) {
       // Episodes begun under random warm-up actions say nothing about the policy's cost.
       const int64_t episode_start = st.steps - static_cast<int64_t>(e.length) * cfg.num_envs;
-      if (episode_start >= cfg.warmup_steps) agent.on_episode_end(e.episode_return, e.episode_cost);
+      if (episode_start >= cfg.warmup_steps)
+        agent.on_episode_end(e.episode_return, e.episode_cost, mean_action_episode(cfg, st, /*ended=*/true));
     });
 
     if (replay.size() >= cfg.update_after) {

@@ -17,6 +17,7 @@ struct TrainerConfig : LoopConfig {
   int64_t update_after;   // no gradient step before this many transitions
   int updates_per_step;   // gradient steps per environment step
   int64_t replay_size;
+  int mean_action_every;  // every Nth training episode acts with the mean action (0: none)
 };
 
 // The train.* keys only the replay loop reads (add_loop_keys declares the shared ones).

@@ -88,7 +88,7 @@ struct AgentSetup {
     fill(*replay, 5000);
     // Episodes over budget: SAC-Lag's lambda and SafeSAC's beta become positive, so the cost/safety critics
     // take part in the actor update too.
-    for (int e = 0; e < 20; ++e) agent->on_episode_end(0.0, 250.0);
+    for (int e = 0; e < 20; ++e) agent->on_episode_end(0.0, 250.0, false);
   }
 };
 

@@ -176,6 +176,31 @@ TEST(CostMultiplier, GainAndBudgetScheduleFollowTheRunLength) {
   EXPECT_GT(strict.value(), 0.0);
 }
 
+// algo.multiplier_episodes=mean_action: only the mean-action episodes move the multiplier, and its
+// schedules count those episodes (one in train.mean_action_every) instead of all of them.
+TEST(CostMultiplier, MeanActionEpisodesAloneDriveItWhenAsked) {
+  Config cfg = defaults_of(run_schema("safesac", "pendulum"));
+  cfg.set("train.total_steps", int64_t{200000});
+  cfg.set("algo.multiplier_episodes", std::string("mean_action"));
+  EXPECT_THROW(multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000)), ConfigError);
+  cfg.set("train.mean_action_every", int64_t{4});
+  MultiplierConfig c = multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000));
+  EXPECT_TRUE(c.mean_action_only);
+  EXPECT_EQ(c.anneal_episodes, 10);         // 20% of the 50 mean-action episodes of 200 in the run
+  EXPECT_NEAR(c.ki, 5.0 / 50.0, 1e-12);     // the integral can still rise by 5 over the run
+  c.window = 1;
+  c.budget_start = c.budget;
+  CostMultiplier m(c);
+  for (int k = 0; k < 20; ++k) m.on_episode_end(800.0, /*mean_action=*/false);
+  EXPECT_EQ(m.value(), 0.0);  // sampled episodes far over the budget: ignored
+  m.on_episode_end(800.0, /*mean_action=*/true);
+  EXPECT_GT(m.value(), 0.0);
+  cfg.set("algo.multiplier_episodes", std::string("all"));
+  CostMultiplier all(multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000)));
+  for (int k = 0; k < 20; ++k) all.on_episode_end(800.0, false);
+  EXPECT_GT(all.value(), 0.0);
+}
+
 TEST(CostMultiplier, DefaultPidLetsGoAsSoonAsTheCostFalls) {
   MultiplierConfig c =
       multiplier_config_from(defaults_of(run_schema("safesac", "pendulum")), "beta", spec_with_budget(25.0, 1000));
