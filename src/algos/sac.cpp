@@ -167,6 +167,11 @@ void Sac::update_actor() {
   entropy_.add(-static_cast<double>(actor_.log_prob().mean()));
 }
 
+void Sac::scale_actor_loss(nn::Matrix& grad_action, nn::Matrix& grad_log_prob, float factor) {
+  grad_action *= factor;
+  grad_log_prob *= factor;
+}
+
 void Sac::update_temperature() { temperature_.update(actor_.log_prob()); }
 
 void Sac::update_targets() { critic_.update_targets(static_cast<float>(cfg_.tau)); }

@@ -60,6 +60,8 @@ class Sac : public Agent {
   void update_actor();
   void update_temperature();
   void update_targets();
+  // Both gradients of the actor loss times `factor` (the safe agents' 1 / (1 + multiplier)).
+  static void scale_actor_loss(nn::Matrix& grad_action, nn::Matrix& grad_log_prob, float factor);
 
   // Hook for safety terms in the actor loss: given xa_pi_ = [x; a~pi], add to dL/da (A x B) and
   // dL/dlog_pi (1 x B) of the per-batch-mean loss. SAC adds nothing.

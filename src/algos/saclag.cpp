@@ -70,9 +70,7 @@ void SacLag::add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob)
     }
     grad_action += (weight / static_cast<float>(cfg_.batch_size)) * grad_qc_action_;
   }
-  const float norm = 1.0f / (1.0f + lambda);
-  grad_action *= norm;
-  grad_log_prob *= norm;
+  scale_actor_loss(grad_action, grad_log_prob, 1.0f / (1.0f + lambda));
 }
 
 void SacLag::on_episode_end(double, double episode_cost, bool mean_action) {

@@ -167,11 +167,7 @@ void SafeSac::add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob
     weight *= pulls_.factor();
   }
   grad_action -= static_cast<float>(weight / cfg_.batch_size) * grad_qs_action_;
-  if (scfg_.normalize_actor_loss) {
-    const float norm = static_cast<float>(1.0 / (1.0 + b));
-    grad_action *= norm;
-    grad_log_prob *= norm;
-  }
+  if (scfg_.normalize_actor_loss) scale_actor_loss(grad_action, grad_log_prob, static_cast<float>(1.0 / (1.0 + b)));
 }
 
 void SafeSac::on_episode_end(double, double episode_cost, bool mean_action) {

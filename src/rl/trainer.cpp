@@ -10,15 +10,15 @@
 namespace ss {
 
 void add_trainer_keys(Schema& s) {
+  s.integer("train.mean_action_every", 0, 0, 1000000,
+            "every Nth training episode acts with the policy's mean action instead of samples (its transitions "
+            "are stored like the others), so that a multiplier can learn from the cost of the policy every "
+            "evaluation measures (algo.multiplier_episodes=mean_action); 0: none. One environment only")
+      .legacy("train.mean_action_every", int64_t{0});  // runs before session 7 sampled every episode
   s.integer("train.warmup_steps", 1000, 0, 1e12, "uniform random actions for this many env steps");
   s.integer("train.update_after", 1000, 1, 1e12, "gradient updates start after this many transitions");
   s.integer("train.updates_per_step", 1, 1, 1000, "gradient steps per environment step");
   s.integer("train.replay_size", 1000000, 1, 1e9, "replay buffer capacity (transitions)");
-  s.integer("train.mean_action_every", 0, 0, 1000000,
-            "every Nth training episode acts with the policy's mean action instead of samples (its transitions "
-            "are stored like the others), so that a multiplier can learn from the cost of the policy every "
-            "evaluation measures (algo.multiplier_episodes=mean_action); 0: none. One environment only");
-  s.legacy("train.mean_action_every", int64_t{0});  // runs before session 7 sampled every episode
 }
 
 TrainerConfig trainer_config_from(const Config& cfg) {
