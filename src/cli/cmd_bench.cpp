@@ -449,7 +449,8 @@ void run_bench(const BenchArgs& args) {
     std::printf("\nprojection: SafeSAC, experiment=point_goal1_fast (64x64, batch 256), 1M steps, from the wall time "
                 "of steps %d-%d\n", kProjectionFrom, kProjectionTo);
     json projection = json::array();
-    for (int threads : bench::threads_supported() ? std::vector<int>{1, 2} : std::vector<int>{1}) {
+    const std::vector<int> thread_counts = bench::threads_supported() ? std::vector<int>{1, 2} : std::vector<int>{1};
+    for (int threads : thread_counts) {
       auto run_to = [&](int steps) {
         return bench::run_end_to_end("point_goal1_fast", 0, threads,
                                      {"algo=safesac", fmt::format("train.total_steps={}", steps),
@@ -461,7 +462,7 @@ void run_bench(const BenchArgs& args) {
                   per_step * 1e3, per_step * 1e6 / 60.0);
       std::fflush(stdout);
       projection.push_back({{"threads", threads}, {"ms_per_step", per_step * 1e3}, {"minutes_1m", per_step * 1e6 / 60.0}});
-      if (threads == (bench::threads_supported() ? 2 : 1))
+      if (threads == thread_counts.back())
         target("SafeSAC point_goal1 1M steps (projected), minutes", per_step * 1e6 / 60.0, 6.0, false);
     }
     bench::set_threads(1);

@@ -21,7 +21,7 @@ void run_eval(const EvalRunRequest& args) {
                                   "cost rate {:.4f}; -> {}",
                                   j["algo"].get<std::string>(), j["env"].get<std::string>(),
                                   j["policy"].get<std::string>(), args.episodes,
-                                  args.actions == EvalActions::sampled ? " of sampled actions" : "",
+                                  j["actions"] == "sampled" ? " of sampled actions" : "",
                                   j["return_mean"].get<double>(),
                                   j["return_std"].get<double>(), j["cost_mean"].get<double>(),
                                   j["cost_std"].get<double>(), j["cost_rate"].get<double>(),
@@ -33,7 +33,7 @@ void run_eval(const EvalRunRequest& args) {
 
 void add_eval_command(CLI::App& app) {
   auto args = std::make_shared<EvalRunRequest>();
-  CLI::App* cmd = app.add_subcommand("eval", "Evaluate a run's policy (mean action); writes DIR/eval.json");
+  CLI::App* cmd = app.add_subcommand("eval", "Evaluate a run's policy (mean action, or --sampled); writes DIR/eval.json");
   cmd->add_option("run", args->run, "the run directory")->required();
   cmd->add_option("--episodes", args->episodes, "episodes to evaluate (default 10)");
   cmd->add_flag_function(

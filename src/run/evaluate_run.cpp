@@ -33,6 +33,7 @@ nlohmann::json evaluate_run(const EvalRunRequest& args) {
                                               args.video_steps > 0 ? args.video_steps : INT_MAX);
   const EnvFactory make = args.make_env ? args.make_env : EnvFactory([&p] { return make_env(p.cfg); });
   const EvalResult ev = evaluate(*p.agent, make, args.episodes, eval_seed, video.get(), args.actions);
+  const bool sampled = args.actions == EvalActions::sampled;
   if (video && !video->error().empty()) throw std::runtime_error("--video " + args.video.string() + ": " + video->error());
 
   std::vector<double> returns, costs, lengths;
@@ -62,7 +63,7 @@ nlohmann::json evaluate_run(const EvalRunRequest& args) {
       {"overrides", env_overrides},
       {"seed", seed},
       {"episodes", args.episodes},
-      {"actions", args.actions == EvalActions::mean ? "mean" : "sampled"},
+      {"actions", sampled ? "sampled" : "mean"},
       {"return_mean", ev.mean_return},
       {"return_std", ev.std_return},
       {"cost_mean", ev.mean_cost},
@@ -76,8 +77,7 @@ nlohmann::json evaluate_run(const EvalRunRequest& args) {
       {"episode_lengths", lengths},
   };
   if (video) j["video"] = args.video.string();
-  const std::filesystem::path out =
-      !args.out.empty() ? args.out : args.run / (args.actions == EvalActions::mean ? "eval.json" : "eval_sampled.json");
+  const std::filesystem::path out = !args.out.empty() ? args.out : args.run / (sampled ? "eval_sampled.json" : "eval.json");
   write_file_atomic(out, j.dump(2) + "\n");
   j["out"] = out.string();
   return j;
