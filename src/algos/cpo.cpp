@@ -7,6 +7,7 @@
 #include <istream>
 #include <ostream>
 #include <stdexcept>
+#include <utility>
 
 #include "algos/multiplier.hpp"
 #include "algos/policy_surrogate.hpp"
@@ -158,23 +159,25 @@ SurrogateValues Cpo::try_step(const RolloutBuffer& rollout, double fraction) {
 }
 
 void Cpo::write_extra_metrics(MetricsRow& row) {
-  row.set("cpo/case", case_.mean());
-  row.set("cpo/lambda", lambda_star_.mean());
-  row.set("cpo/nu", nu_star_.mean());
-  row.set("cpo/c", c_.mean());
-  row.set("cpo/step_fraction", fraction_.mean());
-  row.set("cpo/line_search_trials", trials_.mean());
-  row.set("cpo/accepted", accepted_.mean());
-  row.set("cpo/reward_surrogate_change", reward_surrogate_change_.mean());
-  row.set("cpo/cost_surrogate_change", cost_surrogate_change_.mean());
-  row.set("cpo/cg_residual", cg_residual_.mean());
-  row.set("cpo/cg_iterations", cg_iterations_.mean());
-  row.set("kl", kl_.mean());
+  const std::pair<const char*, MeanAccumulator*> epoch_means[] = {
+      {"cpo/case", &case_},
+      {"cpo/lambda", &lambda_star_},
+      {"cpo/nu", &nu_star_},
+      {"cpo/c", &c_},
+      {"cpo/step_fraction", &fraction_},
+      {"cpo/line_search_trials", &trials_},
+      {"cpo/accepted", &accepted_},
+      {"cpo/reward_surrogate_change", &reward_surrogate_change_},
+      {"cpo/cost_surrogate_change", &cost_surrogate_change_},
+      {"cpo/cg_residual", &cg_residual_},
+      {"cpo/cg_iterations", &cg_iterations_},
+      {"kl", &kl_}};
+  for (const auto& [name, mean] : epoch_means) {
+    row.set(name, mean->mean());
+    mean->reset();
+  }
   row.set("budget", cpo_.budget);
   row.set("skipped_policy_steps", static_cast<double>(skipped_steps_));
-  for (MeanAccumulator* a : {&case_, &lambda_star_, &nu_star_, &c_, &fraction_, &trials_, &accepted_,
-                             &reward_surrogate_change_, &cost_surrogate_change_, &cg_residual_, &cg_iterations_, &kl_})
-    a->reset();
 }
 
 void Cpo::save_extra(std::ostream& out) const { write_pods(out, last_episode_cost_, skipped_steps_); }

@@ -38,15 +38,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// In ValueType's order.
 const char* type_name(ValueType t) {
-  switch (t) {
-    case ValueType::integer: return "integer";
-    case ValueType::real: return "real";
-    case ValueType::boolean: return "boolean";
-    case ValueType::string: return "string";
-    case ValueType::int_list: return "integer list";
-  }
-  return "?";
+  static constexpr const char* kNames[] = {"integer", "real", "boolean", "string", "integer list"};
+  return kNames[static_cast<int>(t)];
 }
 
 // ValueType enumerators are in the order of the ConfigValue alternatives.

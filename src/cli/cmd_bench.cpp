@@ -66,6 +66,25 @@ json timing_json(const bench::Timing& t) {
           {"wall_median_s", t.wall_median}, {"iters_per_rep", t.iters}, {"reps", t.reps}};
 }
 
+// A table row's world column: the name (point_goal1 shortened to fit) and the observation / action sizes.
+std::string world_label(const std::string& env, int obs_dim, int act_dim) {
+  return fmt::format("{} ({},{})", env == "point_goal1" ? "pointgoal" : env, obs_dim, act_dim);
+}
+
+std::string width_label(int hidden) { return fmt::format("{}x{}", hidden, hidden); }
+
+json gemm_terms_json(const bench::UpdateArithmetic& arithmetic) {
+  json terms = json::array();
+  for (const auto& term : arithmetic.terms)
+    terms.push_back({{"gemm", term.shape.str()}, {"count", term.count}, {"what", term.what}});
+  return terms;
+}
+
+// The share of the best measured GEMM rate that `macs` multiply-adds in `seconds` reach (0: no rate).
+double efficiency_vs_best(double best_gflops, double macs, double seconds) {
+  return best_gflops > 0 ? 2.0 * macs / (best_gflops * 1e9) / seconds : 0.0;
+}
+
 void print_rule() { std::printf("%s\n", std::string(122, '-').c_str()); }
 
 std::string size_key(const bench::UpdateCase& c) { return fmt::format("{}/{}/{}", c.env, c.hidden, c.batch); }
@@ -175,9 +194,8 @@ void run_bench(const BenchArgs& args) {
     if (r.c.bf16) {
       speedup = cpu1.count(akey) ? cpu1[akey] / r.timing.cpu_min : 0.0;
       std::printf("%-11s %-15s %-8s %5d | bf16: %.3f ms vs %.3f ms in fp32: x%.2f\n", name.c_str(),
-                  fmt::format("{} ({},{})", r.c.env == "point_goal1" ? "pointgoal" : r.c.env, r.obs_dim, r.act_dim)
-                      .c_str(),
-                  fmt::format("{}x{}", r.c.hidden, r.c.hidden).c_str(), r.c.batch, r.timing.cpu_min * 1e3,
+                  world_label(r.c.env, r.obs_dim, r.act_dim).c_str(),
+                  width_label(r.c.hidden).c_str(), r.c.batch, r.timing.cpu_min * 1e3,
                   cpu1.count(akey) ? cpu1[akey] * 1e3 : 0.0, speedup);
       updates.push_back({{"group", group_name},
                          {"algo", r.c.algo},
@@ -202,22 +220,18 @@ void run_bench(const BenchArgs& args) {
     } else if (wall1.count(akey)) {
       speedup = wall1[akey] / r.timing.wall_min;
     }
-    const double eff_best = best > 0 ? 2.0 * r.macs / (best * 1e9) / r.timing.cpu_min : 0.0;
+    const double eff_best = efficiency_vs_best(best, r.macs, r.timing.cpu_min);
     if (r.threads == 1)
       std::printf("%-11s %-15s %-8s %5d | %9.3f %9.3f | %8.2f %7.1f %6.2f %6.2f | %6.2f\n", name.c_str(),
-                  fmt::format("{} ({},{})", r.c.env == "point_goal1" ? "pointgoal" : r.c.env, r.obs_dim, r.act_dim)
-                      .c_str(),
-                  fmt::format("{}x{}", r.c.hidden, r.c.hidden).c_str(), r.c.batch, r.timing.cpu_min * 1e3,
+                  world_label(r.c.env, r.obs_dim, r.act_dim).c_str(),
+                  width_label(r.c.hidden).c_str(), r.c.batch, r.timing.cpu_min * 1e3,
                   r.timing.cpu_median * 1e3, r.macs * 1e-6, r.gemm_gflops_at_shapes, r.efficiency, eff_best, ratio);
     else
       std::printf("%-11s %-15s %-8s %5d | wall: %.3f ms with %d threads vs %.3f ms with 1: x%.2f\n", name.c_str(),
-                  fmt::format("{} ({},{})", r.c.env == "point_goal1" ? "pointgoal" : r.c.env, r.obs_dim, r.act_dim)
-                      .c_str(),
-                  fmt::format("{}x{}", r.c.hidden, r.c.hidden).c_str(), r.c.batch, r.timing.wall_min * 1e3, r.threads,
+                  world_label(r.c.env, r.obs_dim, r.act_dim).c_str(),
+                  width_label(r.c.hidden).c_str(), r.c.batch, r.timing.wall_min * 1e3, r.threads,
                   wall1.count(akey) ? wall1[akey] * 1e3 : 0.0, speedup);
-    json terms = json::array();
-    for (const auto& term : r.arithmetic.terms)
-      terms.push_back({{"gemm", term.shape.str()}, {"count", term.count}, {"what", term.what}});
+    const json terms = gemm_terms_json(r.arithmetic);
     updates.push_back({{"group", group_name},
                        {"algo", r.c.algo},
                        {"variant", name},
@@ -339,28 +353,25 @@ void run_bench(const BenchArgs& args) {
     print_rule();
     std::vector<bench::OnPolicyCase> cases;
     for (const std::string& env : envs)
-      for (const std::string& algo : {"ppolag", "cpo"}) {
+      for (const char* algo : {"ppolag", "cpo"}) {
         bench::OnPolicyCase c{algo, env, 64, 20000, {}};
-        if (algo != "cpo") c.extra_overrides.push_back("algo.kl_early_stop=false");
+        if (c.algo != "cpo") c.extra_overrides.push_back("algo.kl_early_stop=false");
         const std::string key = fmt::format("{}/{}/{}/{}", c.algo, c.env, c.hidden, c.rollout);
         if (args.filter.empty() || key.find(args.filter) != std::string::npos) cases.push_back(c);
       }
     json rows = json::array();
     for (const auto& r : bench::measure_onpolicy(cases, rates, quick ? 2 : 3, rep_s)) {
-      const double eff_best = best > 0 ? 2.0 * r.macs / (best * 1e9) / r.timing.cpu_min : 0.0;
+      const double eff_best = efficiency_vs_best(best, r.macs, r.timing.cpu_min);
       const std::string work = r.c.algo == "cpo" ? fmt::format("{:.0f}/{:.0f}/{:.0f}", r.work.passes,
                                                                r.work.cg_iterations, r.work.line_search_trials)
                                                  : fmt::format("{:.0f}", r.work.passes);
       std::printf("%-7s %-15s %-6s %7d %5d | %10.2f %10.2f | %-12s | %9.1f %7.1f %6.2f %6.2f\n", r.c.algo.c_str(),
-                  fmt::format("{} ({},{})", r.c.env == "point_goal1" ? "pointgoal" : r.c.env, r.obs_dim, r.act_dim)
-                      .c_str(),
-                  fmt::format("{}x{}", r.c.hidden, r.c.hidden).c_str(), r.c.rollout, r.batch, r.timing.cpu_min * 1e3,
+                  world_label(r.c.env, r.obs_dim, r.act_dim).c_str(),
+                  width_label(r.c.hidden).c_str(), r.c.rollout, r.batch, r.timing.cpu_min * 1e3,
                   r.timing.cpu_median * 1e3, work.c_str(), r.macs * 1e-6, r.gemm_gflops_at_shapes, r.efficiency,
                   eff_best);
       std::fflush(stdout);
-      json terms = json::array();
-      for (const auto& term : r.arithmetic.terms)
-        terms.push_back({{"gemm", term.shape.str()}, {"count", term.count}, {"what", term.what}});
+      const json terms = gemm_terms_json(r.arithmetic);
       rows.push_back({{"algo", r.c.algo},
                       {"env", r.c.env},
                       {"obs_dim", r.obs_dim},

@@ -148,12 +148,11 @@ void run_study(StudyArgs args) {
   summary["split"] = "by episode: every holdout_every-th episode is the test set";
   summary["curve"] = curve;
   write_file_atomic(out / "summary.json", summary.dump(2) + "\n");
-  std::printf("%s\n", fmt::format("auc {:.4f}  recall_unsafe {:.3f}  precision_unsafe {:.3f}  balanced_accuracy "
-                                  "{:.3f}  unsafe_fraction {:.4f}; written to {}",
-                                  final_metrics.auc, final_metrics.recall_unsafe, final_metrics.precision_unsafe,
-                                  final_metrics.balanced_accuracy, final_metrics.unsafe_fraction,
-                                  (out / "summary.json").string())
-                          .c_str());
+  fmt::print("auc {:.4f}  recall_unsafe {:.3f}  precision_unsafe {:.3f}  balanced_accuracy "
+             "{:.3f}  unsafe_fraction {:.4f}; written to {}\n",
+             final_metrics.auc, final_metrics.recall_unsafe, final_metrics.precision_unsafe,
+             final_metrics.balanced_accuracy, final_metrics.unsafe_fraction,
+             (out / "summary.json").string());
 }
 
 }  // namespace

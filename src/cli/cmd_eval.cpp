@@ -17,16 +17,15 @@ namespace {
 
 void run_eval(const EvalRunRequest& args) {
   const nlohmann::json j = evaluate_run(args);
-  std::printf("%s\n", fmt::format("{} on {} ({}), {} episodes{}: return {:.2f} +- {:.2f}, cost {:.2f} +- {:.2f}, "
-                                  "cost rate {:.4f}; -> {}",
-                                  j["algo"].get<std::string>(), j["env"].get<std::string>(),
-                                  j["policy"].get<std::string>(), args.episodes,
-                                  j["actions"] == "sampled" ? " of sampled actions" : "",
-                                  j["return_mean"].get<double>(),
-                                  j["return_std"].get<double>(), j["cost_mean"].get<double>(),
-                                  j["cost_std"].get<double>(), j["cost_rate"].get<double>(),
-                                  j["out"].get<std::string>())
-                          .c_str());
+  fmt::print("{} on {} ({}), {} episodes{}: return {:.2f} +- {:.2f}, cost {:.2f} +- {:.2f}, "
+             "cost rate {:.4f}; -> {}\n",
+             j["algo"].get<std::string>(), j["env"].get<std::string>(),
+             j["policy"].get<std::string>(), args.episodes,
+             j["actions"] == "sampled" ? " of sampled actions" : "",
+             j["return_mean"].get<double>(),
+             j["return_std"].get<double>(), j["cost_mean"].get<double>(),
+             j["cost_std"].get<double>(), j["cost_rate"].get<double>(),
+             j["out"].get<std::string>());
 }
 
 }  // namespace

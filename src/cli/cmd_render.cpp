@@ -67,9 +67,8 @@ void run_render(RenderArgs args) {
   const RolloutStats s = record_video(*env, fn, args.steps, args.seed, args.out, args.video);
   const exp::VideoEpisode episode{s.steps, s.episodes, s.total_return, s.total_cost};
   write_file_atomic(exp::video_episode_file(args.out), exp::video_episode_json(episode));
-  std::printf("%s\n", fmt::format("wrote {} ({} frames, {} episodes ended, return {:.2f}, cost {:g})", args.out,
-                                  s.steps, s.episodes, s.total_return, s.total_cost)
-                          .c_str());
+  fmt::print("wrote {} ({} frames, {} episodes ended, return {:.2f}, cost {:g})\n", args.out,
+             s.steps, s.episodes, s.total_return, s.total_cost);
 }
 
 }  // namespace

@@ -26,9 +26,8 @@ void run_report(const ReportArgs& args) {
   opt.png = !args.no_png;
   const exp::ReportResult r = exp::write_report(opt);
   for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  std::printf("%s\n", fmt::format("report: {} runs in {} groups, {} charts, {} videos -> {}", r.runs, r.groups, r.charts,
-                                  r.videos, (opt.out / "index.html").string())
-                          .c_str());
+  fmt::print("report: {} runs in {} groups, {} charts, {} videos -> {}\n", r.runs, r.groups, r.charts,
+             r.videos, (opt.out / "index.html").string());
   for (const auto& line : r.headlines) std::printf("  %s\n", line.c_str());
 }
 

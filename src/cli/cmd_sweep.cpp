@@ -71,10 +71,10 @@ std::optional<PreviousJob> active_previous_job(const fs::path& out) {
 void print_plan(const std::vector<PlannedCell>& plan, const SweepSpec& spec) {
   for (const auto& p : plan) {
     const char* action = p.run ? (resumes(p, spec)                      ? "resume"
-                                  : p.found == CellState::interrupted ? "restart"
-                                  : p.found == CellState::failed      ? "retry"
+                                  : p.found == RunStatus::interrupted ? "restart"
+                                  : p.found == RunStatus::failed      ? "retry"
                                                                       : "run")
-                               : (p.found == CellState::finished ? "skip (finished)" : "skip (failed; --retry-failed reruns it)");
+                               : (p.found == RunStatus::finished ? "skip (finished)" : "skip (failed; --retry-failed reruns it)");
     std::printf("%-40s %-12s %s\n", p.cell.name.c_str(), to_string(p.found), action);
     if (p.run) std::printf("    %s\n", shell_join(train_command("safesac", p, spec)).c_str());
   }
@@ -122,13 +122,13 @@ void run_sweep(const SweepArgs& args) {
   SweepStatus status(out, meta, plan);
   int earlier_finished = 0, earlier_failed = 0, to_run = 0, resumed = 0, restarts = 0;
   for (const auto& p : plan) {
-    earlier_finished += p.found == CellState::finished;
-    earlier_failed += p.found == CellState::failed && !p.run;
+    earlier_finished += p.found == RunStatus::finished;
+    earlier_failed += p.found == RunStatus::failed && !p.run;
     to_run += p.run;
     // A cell still in an earlier Slurm job is followed, not restarted.
     const bool in_previous_job =
         previous && std::find(previous->tasks.begin(), previous->tasks.end(), p.cell.name) != previous->tasks.end();
-    if (p.run && p.found == CellState::interrupted && !in_previous_job) (resumes(p, spec) ? resumed : restarts) += 1;
+    if (p.run && p.found == RunStatus::interrupted && !in_previous_job) (resumes(p, spec) ? resumed : restarts) += 1;
   }
   std::string continued;
   if (resumed) continued += fmt::format("{} interrupted, resumed from their checkpoints", resumed);

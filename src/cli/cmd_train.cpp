@@ -41,11 +41,10 @@ void run_train(const TrainArgs& args) {
                  outcome.stop_signal, static_cast<long long>(result.env_steps), outcome.dir.string().c_str());
     throw CLI::RuntimeError(128 + outcome.stop_signal);
   }
-  std::printf("%s\n", fmt::format("done: eval_return {:.2f}, eval_cost {:.2f}, train_cost_rate {:.4f}, {:.1f} s; "
-                                  "results in {}",
-                                  result.eval_return, result.eval_cost, result.train_cost_rate, result.wall_seconds,
-                                  outcome.dir.string())
-                          .c_str());
+  fmt::print("done: eval_return {:.2f}, eval_cost {:.2f}, train_cost_rate {:.4f}, {:.1f} s; "
+             "results in {}\n",
+             result.eval_return, result.eval_cost, result.train_cost_rate, result.wall_seconds,
+             outcome.dir.string());
 }
 
 }  // namespace

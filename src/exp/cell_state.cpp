@@ -12,26 +12,21 @@ namespace ss::exp {
 
 namespace fs = std::filesystem;
 
-const char* to_string(CellState s) {
-  switch (s) {
-    case CellState::pending: return "pending";
-    case CellState::interrupted: return "interrupted";
-    case CellState::failed: return "failed";
-    case CellState::finished: return "finished";
-  }
-  return "?";
+const char* to_string(RunStatus s) {
+  static constexpr const char* kNames[] = {"pending", "running", "finished", "failed", "interrupted"};
+  return kNames[static_cast<int>(s)];
 }
 
-CellState cell_state(const fs::path& dir) {
+RunStatus cell_state(const fs::path& dir) {
   const RunState run = RunReader(dir).state();
   std::error_code ec;
-  if (run == RunState::finished) return CellState::finished;
+  if (run == RunState::finished) return RunStatus::finished;
   if (fs::exists(dir / kExitFile, ec)) {
     const auto rec = read_exit_record(dir);
-    if (!(rec && rec->signal != 0)) return CellState::failed;
+    if (!(rec && rec->signal != 0)) return RunStatus::failed;
   }
-  if (run == RunState::started) return CellState::interrupted;
-  return CellState::pending;
+  if (run == RunState::started) return RunStatus::interrupted;
+  return RunStatus::pending;
 }
 
 std::optional<ExitRecord> read_exit_record(const fs::path& dir) {

@@ -12,9 +12,11 @@
 
 namespace ss::exp {
 
-enum class CellState { pending, interrupted, failed, finished };
+// One status for a cell, read from disk (cell_state) or held live by a sweep (sweep_status.hpp).
+// The disk never says running: a run that is not finished, failed or pending reads as interrupted.
+enum class RunStatus { pending, running, finished, failed, interrupted };
 
-const char* to_string(CellState s);
+const char* to_string(RunStatus s);
 
 inline constexpr const char* kExitFile = "exit.json";
 inline constexpr const char* kLogFile = "log.txt";
@@ -26,7 +28,7 @@ struct ExitRecord {
   std::string slurm_job;  // "<job>_<index>" when a Slurm task wrote it: tells this attempt's record from an older one
 };
 
-CellState cell_state(const std::filesystem::path& dir);
+RunStatus cell_state(const std::filesystem::path& dir);
 
 std::optional<ExitRecord> read_exit_record(const std::filesystem::path& dir);
 void write_exit_record(const std::filesystem::path& dir, const ExitRecord& rec);

@@ -94,8 +94,8 @@ bool run_local(SweepStatus& status, const SweepSpec& spec, const LocalOptions& o
       it = running.erase(it);
       CellStatus& c = status.cell(i);
       c.pid = 0;
-      const CellState state = cell_state(c.planned.dir);
-      if (r > 0 && WIFEXITED(ws) && WEXITSTATUS(ws) == 0 && state == CellState::finished) {
+      const RunStatus state = cell_state(c.planned.dir);
+      if (r > 0 && WIFEXITED(ws) && WEXITSTATUS(ws) == 0 && state == RunStatus::finished) {
         status.set(i, RunStatus::finished);
       } else if (r > 0 && forwarded && (ending_signal(ws) == SIGINT || ending_signal(ws) == SIGTERM)) {
         // No exit record: the next invocation sees it interrupted and continues it.

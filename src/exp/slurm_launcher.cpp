@@ -216,7 +216,7 @@ bool follow_job(SweepStatus& status, const std::string& job_id, const std::map<i
       CellStatus& c = status.cell(i);
       const std::string task = fmt::format("{}_{}", job_id, k);
       const fs::path dir = c.planned.dir;
-      if (cell_state(dir) == CellState::finished) {
+      if (cell_state(dir) == RunStatus::finished) {
         status.set(i, RunStatus::finished, "");
         continue;
       }

@@ -21,8 +21,8 @@ std::vector<PlannedCell> plan_sweep(const std::vector<Cell>& cells, const fs::pa
     pc.cell = c;
     pc.dir = fs::absolute(out_dir / c.name).lexically_normal();
     pc.found = cell_state(pc.dir);
-    pc.run = pc.found == CellState::pending || pc.found == CellState::interrupted ||
-             (pc.found == CellState::failed && retry_failed);
+    pc.run = pc.found == RunStatus::pending || pc.found == RunStatus::interrupted ||
+             (pc.found == RunStatus::failed && retry_failed);
     plan.push_back(std::move(pc));
   }
   return plan;

@@ -13,7 +13,7 @@ namespace ss::exp {
 struct PlannedCell {
   Cell cell;
   std::filesystem::path dir;  // absolute
-  CellState found = CellState::pending;
+  RunStatus found = RunStatus::pending;
   bool run = false;  // launched by this invocation
 };
 

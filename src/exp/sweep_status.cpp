@@ -12,17 +12,6 @@ namespace ss::exp {
 
 namespace fs = std::filesystem;
 
-const char* to_string(RunStatus s) {
-  switch (s) {
-    case RunStatus::pending: return "pending";
-    case RunStatus::running: return "running";
-    case RunStatus::finished: return "finished";
-    case RunStatus::failed: return "failed";
-    case RunStatus::interrupted: return "interrupted";
-  }
-  return "?";
-}
-
 namespace {
 std::string now_iso() {
   const std::time_t now = std::time(nullptr);
@@ -43,16 +32,16 @@ SweepStatus::SweepStatus(fs::path out_dir, nlohmann::ordered_json meta, const st
   for (const auto& p : plan) {
     CellStatus c;
     c.planned = p;
-    if (p.found == CellState::finished) {
+    if (p.found == RunStatus::finished) {
       c.status = RunStatus::finished;
       c.note = "finished earlier";
-    } else if (p.found == CellState::failed) {
+    } else if (p.found == RunStatus::failed) {
       c.status = RunStatus::failed;
       const auto rec = read_exit_record(p.dir);
       c.note = p.run ? "failed earlier; retrying" : "failed earlier";
       if (!p.run && rec && !rec->reason.empty()) c.note += fmt::format(" ({})", rec->reason);
       if (p.run) c.status = RunStatus::pending;
-    } else if (p.found == CellState::interrupted) {
+    } else if (p.found == RunStatus::interrupted) {
       c.note = "interrupted earlier; continuing";
     }
     cells_.push_back(std::move(c));

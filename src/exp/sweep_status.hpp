@@ -13,10 +13,8 @@
 
 namespace ss::exp {
 
-// interrupted: this invocation's attempt was stopped by a signal (killed, Slurm's time limit); the
-// next invocation continues it from its checkpoint.
-enum class RunStatus { pending, running, finished, failed, interrupted };
-const char* to_string(RunStatus s);
+// RunStatus (cell_state.hpp) here: interrupted means this invocation's attempt was stopped by a signal
+// (killed, Slurm's time limit); the next invocation continues it from its checkpoint.
 
 struct CellStatus {
   PlannedCell planned;

@@ -84,14 +84,23 @@ void diag_gaussian_log_prob_backward(ConstMatrixRef mean, ConstVectorRef log_std
   }
 }
 
+namespace {
+// Action dimension i of KL(pi_old || pi): 1 / sigma^2 and sigma_old^2.
+struct KlVariances {
+  double inv_var, var_old;
+};
+KlVariances kl_variances(ConstVectorRef log_std_old, ConstVectorRef log_std, Index i) {
+  return {std::exp(-2.0 * static_cast<double>(log_std[i])), std::exp(2.0 * static_cast<double>(log_std_old[i]))};
+}
+}  // namespace
+
 double diag_gaussian_mean_kl(ConstMatrixRef mean_old, ConstVectorRef log_std_old, ConstMatrixRef mean,
                              ConstVectorRef log_std) {
   const Index A = mean.rows(), B = mean.cols();
   require_kl_args(mean_old, log_std_old, mean, log_std);
   double sum = 0.0;
   for (Index i = 0; i < A; ++i) {
-    const double inv_var = std::exp(-2.0 * static_cast<double>(log_std[i]));
-    const double var_old = std::exp(2.0 * static_cast<double>(log_std_old[i]));
+    const auto [inv_var, var_old] = kl_variances(log_std_old, log_std, i);
     double sq = 0.0;
     for (Index j = 0; j < B; ++j) {
       const double d = static_cast<double>(mean_old(i, j)) - mean(i, j);
@@ -111,8 +120,7 @@ void diag_gaussian_mean_kl_backward(ConstMatrixRef mean_old, ConstVectorRef log_
   require(grad_log_std.size() == A, "grad_log_std must have one entry per action dimension");
   const double inv_b = 1.0 / static_cast<double>(B);
   for (Index i = 0; i < A; ++i) {
-    const double inv_var = std::exp(-2.0 * static_cast<double>(log_std[i]));
-    const double var_old = std::exp(2.0 * static_cast<double>(log_std_old[i]));
+    const auto [inv_var, var_old] = kl_variances(log_std_old, log_std, i);
     double sq = 0.0;
     for (Index j = 0; j < B; ++j) {
       const double d = static_cast<double>(mean(i, j)) - mean_old(i, j);

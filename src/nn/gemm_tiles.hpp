@@ -155,6 +155,13 @@ struct EpiActGrad {
   }
 };
 
+// The activation-gradient epilogue of kAct, with or without the bias-gradient sum.
+template <Activation kAct, class Run>
+void with_act_grad(const Epilogue& e, Run&& run) {
+  if (e.db) return run(EpiActGrad<kAct, true>{e.post, e.ldpost, e.cols, e.db});
+  return run(EpiActGrad<kAct, false>{e.post, e.ldpost, e.cols, e.db});
+}
+
 // Calls run(epi) with the epilogue object that implements `e` (kind and activation fixed at compile time).
 template <class Run>
 void with_epilogue(float alpha, float beta, const Epilogue& e, Run&& run) {
@@ -166,18 +173,10 @@ void with_epilogue(float alpha, float beta, const Epilogue& e, Run&& run) {
     return run(EpiBiasAct<false, false>{e.bias, e.post, e.ldpost});
   }
   switch (e.act) {
-    case Activation::identity:
-      if (e.db) return run(EpiActGrad<Activation::identity, true>{e.post, e.ldpost, e.cols, e.db});
-      return run(EpiActGrad<Activation::identity, false>{e.post, e.ldpost, e.cols, e.db});
-    case Activation::relu:
-      if (e.db) return run(EpiActGrad<Activation::relu, true>{e.post, e.ldpost, e.cols, e.db});
-      return run(EpiActGrad<Activation::relu, false>{e.post, e.ldpost, e.cols, e.db});
-    case Activation::tanh:
-      if (e.db) return run(EpiActGrad<Activation::tanh, true>{e.post, e.ldpost, e.cols, e.db});
-      return run(EpiActGrad<Activation::tanh, false>{e.post, e.ldpost, e.cols, e.db});
-    case Activation::elu:
-      if (e.db) return run(EpiActGrad<Activation::elu, true>{e.post, e.ldpost, e.cols, e.db});
-      return run(EpiActGrad<Activation::elu, false>{e.post, e.ldpost, e.cols, e.db});
+    case Activation::identity: return with_act_grad<Activation::identity>(e, run);
+    case Activation::relu: return with_act_grad<Activation::relu>(e, run);
+    case Activation::tanh: return with_act_grad<Activation::tanh>(e, run);
+    case Activation::elu: return with_act_grad<Activation::elu>(e, run);
   }
 }
 

@@ -148,10 +148,10 @@ TEST(SweepPlan, RunDirectoriesDecideWhatRuns) {
   write(out / "sac-pendulum-s3" / "log.txt", "only a log\n");  // pending: a log is not a run
 
   auto plan = plan_sweep(cells, out, false);
-  EXPECT_EQ(plan[0].found, CellState::finished);
-  EXPECT_EQ(plan[1].found, CellState::failed);
-  EXPECT_EQ(plan[2].found, CellState::interrupted);
-  EXPECT_EQ(plan[3].found, CellState::pending);
+  EXPECT_EQ(plan[0].found, RunStatus::finished);
+  EXPECT_EQ(plan[1].found, RunStatus::failed);
+  EXPECT_EQ(plan[2].found, RunStatus::interrupted);
+  EXPECT_EQ(plan[3].found, RunStatus::pending);
   EXPECT_FALSE(plan[0].run);
   EXPECT_FALSE(plan[1].run);
   EXPECT_TRUE(plan[2].run);
@@ -209,9 +209,9 @@ TEST(SlurmLauncher, ScriptRunsTheIndexedTaskAndRecordsHowItEnded) {
                                shell_quote((dir / "job.sbatch").string()));
     EXPECT_EQ(r.exit_code, task == 0 ? 0 : 3) << r.output;
   }
-  EXPECT_EQ(cell_state(ok), CellState::finished);
+  EXPECT_EQ(cell_state(ok), RunStatus::finished);
   EXPECT_NE(slurp(ok / "log.txt").find("it's fine"), std::string::npos);
-  EXPECT_EQ(cell_state(bad), CellState::failed);
+  EXPECT_EQ(cell_state(bad), RunStatus::failed);
   const auto rec = read_exit_record(bad);
   ASSERT_TRUE(rec);
   EXPECT_EQ(rec->exit_code, 3);
@@ -330,7 +330,7 @@ TEST(SweepCli, AKilledCellIsResumedByTheNextInvocationWithTheSameResult) {
   EXPECT_TRUE(fs::exists(out / "sac-pendulum-total_steps600-s0" / "summary.json"));
   const fs::path killed = out / long_cell;
   ASSERT_FALSE(fs::exists(killed / "summary.json")) << "the cell finished before it was killed";
-  EXPECT_EQ(cell_state(killed), CellState::interrupted);
+  EXPECT_EQ(cell_state(killed), RunStatus::interrupted);
   EXPECT_EQ(read_exit_record(killed)->signal, 9);
 
   const auto dry = run_command(sweep + out.string() + " --dry-run");
