@@ -12,10 +12,11 @@
 
 namespace ss {
 
+// Filled from algo.line_search_steps, algo.line_search_decay and algo.max_kl (src/algos/cpo.cpp declares them).
 struct LineSearchConfig {
-  int max_steps = 15;   // OmniSafe's CPO: 15 trials
-  double decay = 0.8;   // fraction decay per trial
-  double max_kl = 0.01;  // the trust-region radius delta (target_kl)
+  int max_steps;  // trials
+  double decay;   // fraction decay per trial
+  double max_kl;  // the trust-region radius delta (target_kl)
 };
 
 // Surrogates of the policy at one point: mean ratio * reward advantage, mean ratio * cost advantage and the mean

@@ -258,9 +258,11 @@ struct Synthetic {
 };
 
 constexpr SurrogateValues kBefore{0.0, 0.0, 0.0};
+// 15 trials, each 0.8 of the last, inside a KL radius of 0.01 unless a test widens it.
+constexpr LineSearchConfig kSearch{15, 0.8, 0.01};
 
 TEST(CpoLineSearch, ShrinksUntilTheKlFitsAndTheRewardRises) {
-  LineSearchConfig cfg;
+  LineSearchConfig cfg = kSearch;
   cfg.max_kl = 0.1;  // f^2 <= 0.1: f <= 0.316, first at 0.8^6 = 0.262
   const LineSearchResult r = cpo_line_search(cfg, kBefore, -1.0, false, Synthetic{});
   EXPECT_TRUE(r.accepted);
@@ -282,7 +284,7 @@ TEST(CpoLineSearch, ShrinksUntilTheKlFitsAndTheRewardRises) {
 TEST(CpoLineSearch, RejectsEverythingWhenTheRewardFallsOutsideRecovery) {
   Synthetic worse;
   worse.reward_slope = -1.0;
-  const LineSearchResult r = cpo_line_search(LineSearchConfig{}, kBefore, -1.0, false, worse);
+  const LineSearchResult r = cpo_line_search(kSearch, kBefore, -1.0, false, worse);
   EXPECT_FALSE(r.accepted);
   EXPECT_EQ(r.fraction, 0.0);  // the caller puts theta_old back
   EXPECT_EQ(r.trials, 15);
@@ -290,7 +292,7 @@ TEST(CpoLineSearch, RejectsEverythingWhenTheRewardFallsOutsideRecovery) {
 }
 
 TEST(CpoLineSearch, InRecoveryAcceptsAFallingCostWhateverTheReward) {
-  LineSearchConfig cfg;
+  LineSearchConfig cfg = kSearch;
   cfg.max_kl = 0.1;
   Synthetic recovering;
   recovering.reward_slope = -1.0;
@@ -315,7 +317,7 @@ TEST(CpoLineSearch, JudgeStepNamesEachReason) {
   EXPECT_EQ(judge_step(before, {1.5, 2.0, 0.005}, 0.1, true, 0.01), StepVerdict::cost_not_decreased);
   EXPECT_EQ(judge_step(before, {0.5, 1.9, 0.005}, 0.1, true, 0.01), StepVerdict::accepted);
   EXPECT_EQ(judge_step(before, {NAN, 1.9, 0.005}, 0.1, true, 0.01), StepVerdict::not_finite);
-  LineSearchConfig bad;
+  LineSearchConfig bad = kSearch;
   bad.decay = 1.0;
   EXPECT_THROW(cpo_line_search(bad, before, 0.0, false, Synthetic{}), std::invalid_argument);
 }

@@ -100,7 +100,7 @@ TEST(OnPolicyAlloc, PolicyLossFisherProductsCgAndCpoStepDoNotAllocate) {
     conjugate_gradient(fvp, b, p, cg, cfg);
     const CpoDirection d = cpo_direction(cpo_quadratic(g, b, x, p), -0.5, 0.01);
     cpo_step(d, x, p, step);
-    cpo_line_search(LineSearchConfig{}, SurrogateValues{}, -0.5, is_recovery(d.kase), [](double f) {
+    cpo_line_search(LineSearchConfig{15, 0.8, 0.01}, SurrogateValues{}, -0.5, is_recovery(d.kase), [](double f) {
       return SurrogateValues{f, 0.0, f * f};
     });
   });

@@ -76,7 +76,7 @@ TEST(OnPolicyConfig, TheLoopsKeepTheirOwnTrainKeys) {
   EXPECT_NE(refusal({"algo=cpo", "train.warmup_steps=10"}).find("train.warmup_steps"), std::string::npos);
   EXPECT_NE(refusal({"algo=sac", "train.rollout_steps=10"}).find("train.rollout_steps"), std::string::npos);
   // The shared ones are declared once and serve both.
-  for (const std::string& algo : {"sac", "ppo"}) {
+  for (const char* algo : {"sac", "ppo"}) {
     const Schema s = run_schema(algo, "pendulum");
     for (const char* key : {"train.total_steps", "train.num_envs", "train.eval_every", "train.checkpoint_every",
                             "train.video_every", "train.threads", "seed"})
