@@ -13,4 +13,5 @@
 # Keys: `safesac train env=point_goal1 --help` (their defaults are this layout's); none differs.
 # Fidelity against Safety-Gymnasium 1.0.0 (docs/fidelity.md): same observation layout, spaces and episode
 # length; paired trajectories part after 14-170 steps as the reference parts from itself; statistics
-# agree; open lead: the next goal's bearing after a goal under a goal-seeking controller.
+# agree; SAC trained on either world scores the same return and cost on its own (3 seeds, 40 episodes
+# each), and from the same layout and goal sequence the costs agree to 0.11 +- 0.33 per episode.

@@ -7,4 +7,4 @@
 # Keys: `safesac train env=point_goal2 --help` (their defaults are this layout's); none differs.
 # Fidelity against Safety-Gymnasium 1.0.0 (docs/fidelity.md): same observation layout, spaces and episode
 # length; paired trajectories part after 14-170 steps as the reference parts from itself; statistics
-# agree; open lead: the next goal's bearing after a goal under a goal-seeking controller.
+# agree (the trained-policy comparison of docs/fidelity.md was run on point_goal1 only).
