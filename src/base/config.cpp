@@ -299,6 +299,7 @@ Layer load_group_file(const fs::path& file, const std::string& group) {
   if (!root.IsMap())
     throw ConfigError(fmt::format("{}: expected a map of {}.* keys at the top level ({})", file.string(), group,
                                   where_in(file, root)));
+  if (root.size() == 0) return layer;  // `{}`: a file that sets nothing
   const YAML::Node first_key = root.begin()->first;
   const YAML::Node first_value = root.begin()->second;
   if (root.size() == 1 && first_key.IsScalar() && first_key.Scalar() == group && first_value.IsMap()) {

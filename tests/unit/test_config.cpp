@@ -112,6 +112,15 @@ class ConfigTest : public ::testing::Test {
 
 // ---- composition ---------------------------------------------------------------------------
 
+TEST_F(ConfigTest, AnEmptyMapSetsNothing) {
+  // `{}` in a group file and in an experiment (it used to crash the group-file reader).
+  write(dir_ / "algo" / "sac.yaml", "{}\n");
+  write(dir_ / "experiment" / "nothing.yaml", "{}\n");
+  Config c = resolve({"experiment=nothing"});
+  EXPECT_EQ(c.get_int("algo.batch_size"), 256);
+  EXPECT_EQ(c.get_int("train.total_steps"), 1000);
+}
+
 TEST_F(ConfigTest, DefaultsAndSelectors) {
   write(dir_ / "algo" / "sac.yaml", "");  // an empty file is fine
   Config c = resolve();
