@@ -66,9 +66,8 @@ def measure_policy(run_dir, episodes):
         drawn = []
         result["reference"].append(episode(theirs, obs, act, lambda w: drawn.append(reference_goal(w.env))))
         result["layout"].append(episode(ours, ours.reset(seed, start), act))
-        queue = list(drawn)
         result["goals"].append(episode(ours, ours.reset(seed, start), act,
-                                       lambda w: w.place_goal(queue.pop(0)) if queue else None))
+                                       lambda w: w.place_goal(drawn.pop(0)) if drawn else None))
         result["own"].append(episode(ours, ours.reset(seed), act))
     return result
 

@@ -14,6 +14,8 @@ namespace ss::exp {
 
 // One status for a cell, read from disk (cell_state) or held live by a sweep (sweep_status.hpp).
 // The disk never says running: a run that is not finished, failed or pending reads as interrupted.
+// Held live, interrupted means this invocation's attempt was stopped by a signal (killed, Slurm's time
+// limit); either way the next invocation continues it from its checkpoint.
 enum class RunStatus { pending, running, finished, failed, interrupted };
 
 const char* to_string(RunStatus s);

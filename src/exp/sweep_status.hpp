@@ -13,9 +13,6 @@
 
 namespace ss::exp {
 
-// RunStatus (cell_state.hpp) here: interrupted means this invocation's attempt was stopped by a signal
-// (killed, Slurm's time limit); the next invocation continues it from its checkpoint.
-
 struct CellStatus {
   PlannedCell planned;
   RunStatus status = RunStatus::pending;
