@@ -52,10 +52,10 @@ class OnPolicyCore : public OnPolicyAgent {
  public:
   OnPolicyCore(const OnPolicyCoreConfig& cfg, const EnvSpec& spec, uint64_t seed);
 
+  void explore(nn::ConstMatrixRef raw_obs, ExploreBatch& out) override;
   // The mean action clipped to [-1, 1] (deterministic) or a clipped sample, at normalised observations; the
   // normaliser does not learn from them.
   void act(nn::ConstMatrixRef obs, nn::MatrixRef action, bool deterministic) override;
-  void explore(nn::ConstMatrixRef raw_obs, ExploreBatch& out) override;
   void values(nn::ConstMatrixRef raw_obs, nn::MatrixRef value, nn::MatrixRef cost_value) override;
   void write_learn_metrics(MetricsRow& row) override;
 

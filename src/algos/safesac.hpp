@@ -40,6 +40,8 @@ SafeSacConfig safesac_config_from(const Config& cfg, const EnvSpec& spec);
 class SafeSac final : public Sac {
  public:
   SafeSac(const SafeSacConfig& cfg, const EnvSpec& spec, uint64_t seed);
+  // The weight of the safety term now (fixed, alpha, or the multiplier's value).
+  double beta() const;
 
   void update(const ReplayBuffer& replay) override;
   void write_metrics(MetricsRow& row, const ReplayBuffer& replay) override;
@@ -49,8 +51,6 @@ class SafeSac final : public Sac {
   void load(std::istream& in) override;
   void save_epoch_state(std::ostream& out) const override;
   void load_epoch_state(std::istream& in) override;
-
-  double beta() const;
 
  private:
   void update_classifier(const ReplayBuffer& replay);

@@ -288,6 +288,13 @@ double gemm_seconds_of(const UpdateArithmetic& a, std::vector<GemmRate>& rates, 
   return seconds;
 }
 
+void GemmComparison::compare(double update_cpu_seconds, std::vector<GemmRate>& rates, int reps, double rep_seconds) {
+  macs = arithmetic.macs();
+  gemm_seconds = gemm_seconds_of(arithmetic, rates, reps, rep_seconds);
+  gemm_gflops_at_shapes = gemm_seconds > 0 ? 2.0 * macs / gemm_seconds * 1e-9 : 0.0;
+  efficiency = update_cpu_seconds > 0 ? gemm_seconds / update_cpu_seconds : 0.0;
+}
+
 namespace {
 
 void fill_random_replay(ReplayBuffer& replay, int64_t n, uint64_t seed) {
@@ -339,7 +346,6 @@ void prepare(const UpdateCase& c, PreparedUpdate& p) {
                          (c.algo == "saclag" && row.get("lambda", 0.0) > 0.0);
   r.threads = c.threads;
   r.arithmetic = update_arithmetic(p.cfg, p.spec, r.safety_term_active);
-  r.macs = r.arithmetic.macs();
 }
 
 }  // namespace
@@ -380,9 +386,7 @@ std::vector<UpdateResult> measure_updates(const std::vector<UpdateCase>& cases, 
     r.timing.wall_median = median(wall);
     r.timing.iters = iters[i];
     r.timing.reps = static_cast<int>(cpu.size());
-    r.gemm_seconds = gemm_seconds_of(r.arithmetic, rates, reps, rep_seconds);
-    r.gemm_gflops_at_shapes = r.gemm_seconds > 0 ? 2.0 * r.macs / r.gemm_seconds * 1e-9 : 0.0;
-    r.efficiency = r.timing.cpu_min > 0 ? r.gemm_seconds / r.timing.cpu_min : 0.0;
+    r.compare(r.timing.cpu_min, rates, reps, rep_seconds);
     out.push_back(std::move(r));
   }
   return out;

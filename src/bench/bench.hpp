@@ -104,6 +104,18 @@ const GemmRate& rate_for(const GemmShape& s, std::vector<GemmRate>& rates, int r
 double gemm_seconds_of(const UpdateArithmetic& a, std::vector<GemmRate>& rates, int reps, double rep_seconds);
 double median(std::vector<double> v);
 
+// A measured update's products set beside the same GEMMs run alone: how near the update comes to the kernel.
+struct GemmComparison {
+  UpdateArithmetic arithmetic;
+  double macs = 0.0;
+  double gemm_seconds = 0.0;           // sum over terms of count * (measured time of that GEMM alone)
+  double gemm_gflops_at_shapes = 0.0;  // 2 * macs / gemm_seconds
+  double efficiency = 0.0;             // gemm_seconds / the update's CPU time
+
+  // Fills the rest from `arithmetic` and the update's measured CPU seconds (GEMM rates through `rates`).
+  void compare(double update_cpu_seconds, std::vector<GemmRate>& rates, int reps, double rep_seconds);
+};
+
 // The GEMMs of one update() of the agent described by cfg (algo sac | safesac | saclag) on `spec`.
 // Counting rule (see docs/performance.md): every forward pass is one NN product per layer; a backward
 // pass that needs parameter gradients adds dW for every layer and dX for every layer but the first; a
@@ -127,15 +139,10 @@ struct UpdateCase {
   bool bf16 = false;  // nn::set_precision(bf16) for this case's repetitions (train.precision=bf16)
 };
 
-struct UpdateResult {
+struct UpdateResult : GemmComparison {
   UpdateCase c;
   int obs_dim = 0, act_dim = 0;
   Timing timing;             // per update
-  UpdateArithmetic arithmetic;
-  double macs = 0.0;
-  double gemm_seconds = 0.0;   // sum over terms of count * (measured time of that GEMM alone)
-  double gemm_gflops_at_shapes = 0.0;  // 2 * macs / gemm_seconds
-  double efficiency = 0.0;     // gemm_seconds / timing.cpu_min
   bool safety_term_active = false;
   int threads = 1;
 };

@@ -15,6 +15,7 @@
 #include "envs/registry.hpp"
 #include "rl/onpolicy_agent.hpp"
 #include "rl/rollout_buffer.hpp"
+#include "rl/step_outcome.hpp"
 #include "run/resolve.hpp"
 
 namespace ss::bench {
@@ -79,25 +80,21 @@ void fill_rollout(OnPolicyAgent& agent, RolloutBuffer& rollout, uint64_t seed) {
   const RolloutShape& shape = rollout.shape();
   Rng rng(seed);
   ExploreBatch batch(shape.obs_dim, shape.act_dim, shape.num_envs);
-  nn::Matrix raw(shape.obs_dim, shape.num_envs), final_value(1, shape.num_envs), final_cost_value(1, shape.num_envs);
-  std::vector<float> reward(shape.num_envs), cost(shape.num_envs);
-  std::vector<uint8_t> terminated(shape.num_envs, 0), truncated(shape.num_envs, 0);
+  nn::Matrix raw(shape.obs_dim, shape.num_envs);
+  StepOutcome out(shape.num_envs);
   double episode_cost = 0.0;
   for (int t = 0; t < shape.steps; ++t) {
     for (Eigen::Index k = 0; k < raw.size(); ++k) raw.data()[k] = static_cast<float>(rng.normal());
     agent.explore(raw, batch);
     for (int i = 0; i < shape.num_envs; ++i) {
-      reward[i] = static_cast<float>(rng.normal());
-      cost[i] = rng.uniform() < 0.1 ? 1.0f : 0.0f;  // about 100 per 1000-step episode: over a budget of 25
-      episode_cost += cost[i];
-      truncated[i] = (t + 1) % 1000 == 0 ? 1 : 0;
+      out.reward[i] = static_cast<float>(rng.normal());
+      out.cost[i] = rng.uniform() < 0.1 ? 1.0f : 0.0f;  // about 100 per 1000-step episode: over a budget of 25
+      episode_cost += out.cost[i];
+      out.truncated[i] = (t + 1) % 1000 == 0 ? 1 : 0;
     }
-    if (truncated[0]) agent.values(raw, final_value, final_cost_value);
-    RolloutStep s{batch.obs.data(), batch.action.data(), batch.log_prob.data(), reward.data(), cost.data(),
-                  batch.value.data(), batch.cost_value.data(), terminated.data(), truncated.data(),
-                  final_value.data(), final_cost_value.data()};
-    rollout.add(s);
-    if (truncated[0]) {
+    if (out.truncated[0]) agent.values(raw, out.final_value, out.final_cost_value);
+    rollout.add(rollout_step(batch, out));
+    if (out.truncated[0]) {
       rollout.add_episode(0.0, episode_cost / shape.num_envs);
       episode_cost = 0.0;
     }
@@ -148,10 +145,7 @@ std::vector<OnPolicyResult> measure_onpolicy(const std::vector<OnPolicyCase>& ca
     r.work.cg_iterations = row.get("cpo/cg_iterations", 0.0);
     r.work.line_search_trials = row.get("cpo/line_search_trials", 0.0);
     r.arithmetic = onpolicy_arithmetic(p.cfg, p.spec, r.work);
-    r.macs = r.arithmetic.macs();
-    r.gemm_seconds = gemm_seconds_of(r.arithmetic, rates, reps, rep_seconds);
-    r.gemm_gflops_at_shapes = r.gemm_seconds > 0 ? 2.0 * r.macs / r.gemm_seconds * 1e-9 : 0.0;
-    r.efficiency = r.timing.cpu_min > 0 ? r.gemm_seconds / r.timing.cpu_min : 0.0;
+    r.compare(r.timing.cpu_min, rates, reps, rep_seconds);
     out.push_back(std::move(r));
   }
   return out;

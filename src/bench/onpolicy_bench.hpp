@@ -33,16 +33,11 @@ struct OnPolicyWork {
   double line_search_trials = 0;  // (CPO)
 };
 
-struct OnPolicyResult {
+struct OnPolicyResult : GemmComparison {
   OnPolicyCase c;
   int obs_dim = 0, act_dim = 0, batch = 0;
   Timing timing;  // per learn()
   OnPolicyWork work;
-  UpdateArithmetic arithmetic;
-  double macs = 0.0;
-  double gemm_seconds = 0.0;
-  double gemm_gflops_at_shapes = 0.0;
-  double efficiency = 0.0;  // gemm_seconds / timing.cpu_min
 };
 
 // The products of one learn() of the agent described by cfg on `spec`.

@@ -85,6 +85,22 @@ double efficiency_vs_best(double best_gflops, double macs, double seconds) {
   return best_gflops > 0 ? 2.0 * macs / (best_gflops * 1e9) / seconds : 0.0;
 }
 
+// The columns that name a measured case: algorithm, world with its sizes, network width.
+template <class Result>
+json case_json(const Result& r) {
+  return {{"algo", r.c.algo}, {"env", r.c.env}, {"obs_dim", r.obs_dim}, {"act_dim", r.act_dim}, {"hidden", r.c.hidden}};
+}
+
+// The columns of a measured update that compare it with its GEMMs run alone, and with the best GEMM rate.
+json gemm_comparison_json(const bench::GemmComparison& g, double efficiency_vs_best_gemm) {
+  return {{"macs", g.macs},
+          {"gemm_seconds_at_shapes", g.gemm_seconds},
+          {"gemm_gflops_at_shapes", g.gemm_gflops_at_shapes},
+          {"efficiency", g.efficiency},
+          {"efficiency_vs_best_gemm", efficiency_vs_best_gemm},
+          {"gemms", gemm_terms_json(g.arithmetic)}};
+}
+
 void print_rule() { std::printf("%s\n", std::string(122, '-').c_str()); }
 
 std::string size_key(const bench::UpdateCase& c) { return fmt::format("{}/{}/{}", c.env, c.hidden, c.batch); }
@@ -197,17 +213,16 @@ void run_bench(const BenchArgs& args) {
                   world_label(r.c.env, r.obs_dim, r.act_dim).c_str(),
                   width_label(r.c.hidden).c_str(), r.c.batch, r.timing.cpu_min * 1e3,
                   cpu1.count(akey) ? cpu1[akey] * 1e3 : 0.0, speedup);
-      updates.push_back({{"group", group_name},
-                         {"algo", r.c.algo},
-                         {"variant", name},
-                         {"env", r.c.env},
-                         {"hidden", r.c.hidden},
-                         {"batch", r.c.batch},
-                         {"threads", r.threads},
-                         {"precision", "bf16"},
-                         {"update_s", r.timing.cpu_min},
-                         {"timing", timing_json(r.timing)},
-                         {"cpu_speedup_vs_fp32", speedup}});
+      json row = case_json(r);
+      row.update(json{{"group", group_name},
+                      {"variant", name},
+                      {"batch", r.c.batch},
+                      {"threads", r.threads},
+                      {"precision", "bf16"},
+                      {"update_s", r.timing.cpu_min},
+                      {"timing", timing_json(r.timing)},
+                      {"cpu_speedup_vs_fp32", speedup}});
+      updates.push_back(row);
       std::fflush(stdout);
       return;
     }
@@ -231,29 +246,20 @@ void run_bench(const BenchArgs& args) {
                   world_label(r.c.env, r.obs_dim, r.act_dim).c_str(),
                   width_label(r.c.hidden).c_str(), r.c.batch, r.timing.wall_min * 1e3, r.threads,
                   wall1.count(akey) ? wall1[akey] * 1e3 : 0.0, speedup);
-    const json terms = gemm_terms_json(r.arithmetic);
-    updates.push_back({{"group", group_name},
-                       {"algo", r.c.algo},
-                       {"variant", name},
-                       {"env", r.c.env},
-                       {"obs_dim", r.obs_dim},
-                       {"act_dim", r.act_dim},
-                       {"hidden", r.c.hidden},
-                       {"batch", r.c.batch},
-                       {"threads", r.threads},
-                       {"precision", "fp32"},
-                       {"update_s", r.threads == 1 ? r.timing.cpu_min : r.timing.wall_min},
-                       {"timing", timing_json(r.timing)},
-                       {"macs", r.macs},
-                       {"gemm_seconds_at_shapes", r.gemm_seconds},
-                       {"gemm_gflops_at_shapes", r.gemm_gflops_at_shapes},
-                       {"efficiency", r.efficiency},
-                       {"efficiency_vs_best_gemm", eff_best},
-                       {"ratio_to_sac", ratio},
-                       {"mac_ratio_to_sac", sac_macs.count(key) ? r.macs / sac_macs[key] : 0.0},
-                       {"wall_speedup_vs_1_thread", speedup},
-                       {"safety_term_active", r.safety_term_active},
-                       {"gemms", terms}});
+    json row = case_json(r);
+    row.update(gemm_comparison_json(r, eff_best));
+    row.update(json{{"group", group_name},
+                    {"variant", name},
+                    {"batch", r.c.batch},
+                    {"threads", r.threads},
+                    {"precision", "fp32"},
+                    {"update_s", r.threads == 1 ? r.timing.cpu_min : r.timing.wall_min},
+                    {"timing", timing_json(r.timing)},
+                    {"ratio_to_sac", ratio},
+                    {"mac_ratio_to_sac", sac_macs.count(key) ? r.macs / sac_macs[key] : 0.0},
+                    {"wall_speedup_vs_1_thread", speedup},
+                    {"safety_term_active", r.safety_term_active}});
+    updates.push_back(row);
     std::fflush(stdout);
   };
   auto selected = [&](const bench::UpdateCase& c) {
@@ -371,25 +377,16 @@ void run_bench(const BenchArgs& args) {
                   r.timing.cpu_median * 1e3, work.c_str(), r.macs * 1e-6, r.gemm_gflops_at_shapes, r.efficiency,
                   eff_best);
       std::fflush(stdout);
-      const json terms = gemm_terms_json(r.arithmetic);
-      rows.push_back({{"algo", r.c.algo},
-                      {"env", r.c.env},
-                      {"obs_dim", r.obs_dim},
-                      {"act_dim", r.act_dim},
-                      {"hidden", r.c.hidden},
-                      {"rollout", r.c.rollout},
+      json row = case_json(r);
+      row.update(gemm_comparison_json(r, eff_best));
+      row.update(json{{"rollout", r.c.rollout},
                       {"batch", r.batch},
                       {"learn_s", r.timing.cpu_min},
                       {"timing", timing_json(r.timing)},
                       {"passes", r.work.passes},
                       {"cg_iterations", r.work.cg_iterations},
-                      {"line_search_trials", r.work.line_search_trials},
-                      {"macs", r.macs},
-                      {"gemm_seconds_at_shapes", r.gemm_seconds},
-                      {"gemm_gflops_at_shapes", r.gemm_gflops_at_shapes},
-                      {"efficiency", r.efficiency},
-                      {"efficiency_vs_best_gemm", eff_best},
-                      {"gemms", terms}});
+                      {"line_search_trials", r.work.line_search_trials}});
+      rows.push_back(row);
     }
     print_rule();
     out["onpolicy"] = rows;

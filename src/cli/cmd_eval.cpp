@@ -31,8 +31,8 @@ void run_eval(const EvalRunRequest& args) {
 }  // namespace
 
 void add_eval_command(CLI::App& app) {
-  auto args = std::make_shared<EvalRunRequest>();
   CLI::App* cmd = app.add_subcommand("eval", "Evaluate a run's policy (mean action, or --sampled); writes DIR/eval.json");
+  auto args = std::make_shared<EvalRunRequest>();  // the request the options fill, shared with the callback
   cmd->add_option("run", args->run, "the run directory")->required();
   cmd->add_option("--episodes", args->episodes, "episodes to evaluate (default 10)");
   cmd->add_flag_function(

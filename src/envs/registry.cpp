@@ -25,14 +25,13 @@ void hosted_env_schema(Schema& s) {
 }
 
 EnvSpec hosted_env_spec(const Config& c) {
-  EnvSpec s;
-  s.name = std::string(kHostedEnv) + "/" + c.get_string("env.id");
-  s.obs_dim = static_cast<int>(c.get_int("env.obs_dim"));
-  s.act_dim = static_cast<int>(c.get_int("env.act_dim"));
-  s.max_episode_steps = static_cast<int>(c.get_int("env.episode_steps"));
-  s.has_cost = c.get_bool("env.has_cost");
-  s.budget = c.get_real("env.budget");
-  return s;
+  return EnvSpec{.name = std::string(kHostedEnv) + "/" + c.get_string("env.id"),
+                 .obs_dim = static_cast<int>(c.get_int("env.obs_dim")),
+                 .act_dim = static_cast<int>(c.get_int("env.act_dim")),
+                 .max_episode_steps = static_cast<int>(c.get_int("env.episode_steps")),
+                 .has_cost = c.get_bool("env.has_cost"),
+                 .budget = c.get_real("env.budget"),
+                 .proximity_obs = {}};
 }
 
 const EnvEntry& hosted_entry() {

@@ -14,7 +14,6 @@ namespace ss::nn {
 
 class GaussianFisher {
  public:
-  GaussianFisher() = default;
   // The mean network's shape (output = action dimension) and the number of observations the metric averages over.
   GaussianFisher(const MlpShape& mean_shape, int batch);
 

@@ -93,22 +93,16 @@ pyb::dict train(const std::vector<std::string>& overrides, const std::string& co
 pyb::object evaluate(const std::string& run, int episodes, const std::vector<std::string>& overrides,
                      const std::string& checkpoint, const std::string& video, int video_steps, const std::string& out,
                      const pyb::object& env_source, bool sampled) {
-  EvalRunRequest request;
-  request.actions = sampled ? EvalActions::sampled : EvalActions::mean;
-  request.run = run;
-  request.episodes = episodes;
-  request.overrides = overrides;
-  request.checkpoint = checkpoint;
-  request.video = video;
-  request.video_steps = video_steps;
-  request.out = out;
+  EvalRunRequest request{.run = run, .episodes = episodes, .video = video, .video_steps = video_steps,
+                         .checkpoint = checkpoint, .out = out,
+                         .actions = sampled ? EvalActions::sampled : EvalActions::mean, .overrides = overrides};
   if (!env_source.is_none()) request.make_env = python_envs(env_source, env_spec(RunReader(run).config(overrides)));
   nlohmann::json j;
   {
     pyb::gil_scoped_release nogil;
     j = evaluate_run(request);
   }
-  request = EvalRunRequest();
+  request = EvalRunRequest();  // make_env holds Python objects: they go while this thread holds the GIL
   return json_to_python(j);
 }
 

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "rl/rollout_buffer.hpp"
+#include "rl/step_outcome.hpp"
 #include "rl/vec_env.hpp"
 
 namespace ss {
@@ -23,33 +24,6 @@ OnPolicyConfig onpolicy_config_from(const Config& cfg) {
   return t;
 }
 
-namespace {
-
-// The per-environment outcome of one VecEnv step in the arrays a rollout step points to.
-struct StepArrays {
-  explicit StepArrays(int n)
-      : reward(n), cost(n), final_value(1, n), final_cost_value(1, n), terminated(n), truncated(n) {}
-  std::vector<float> reward, cost;
-  nn::Matrix final_value, final_cost_value;
-  std::vector<uint8_t> terminated, truncated;
-
-  // Returns whether an episode was cut by its time limit (then its final observation needs values).
-  bool read(const VecEnv& vec) {
-    bool any_truncated = false;
-    for (int i = 0; i < vec.num_envs(); ++i) {
-      const StepResult& r = vec.last_result(i);
-      reward[i] = static_cast<float>(r.reward);
-      cost[i] = static_cast<float>(r.cost);
-      terminated[i] = r.terminated ? 1 : 0;
-      truncated[i] = r.truncated ? 1 : 0;
-      any_truncated = any_truncated || (r.truncated && !r.terminated);
-    }
-    return any_truncated;
-  }
-};
-
-}  // namespace
-
 TrainResult train_onpolicy(const OnPolicyConfig& cfg, const EnvFactory& make_env, OnPolicyAgent& agent,
                            const MetricsSink& sink, const TrainHooks& hooks) {
   TrainingSession session(cfg, make_env, hooks);
@@ -58,7 +32,7 @@ TrainResult train_onpolicy(const OnPolicyConfig& cfg, const EnvFactory& make_env
   const int n = cfg.num_envs;
   RolloutBuffer rollout(RolloutShape{n, cfg.steps_per_env(), spec.obs_dim, spec.act_dim});
   ExploreBatch batch(spec.obs_dim, spec.act_dim, n);
-  StepArrays outcome(n);
+  StepOutcome outcome(n);
   std::vector<EpisodeEnd> ended;
   TrainerState& st = session.state();
   session.begin(agent, rollout);
@@ -70,19 +44,7 @@ TrainResult train_onpolicy(const OnPolicyConfig& cfg, const EnvFactory& make_env
     // A truncated episode is not a terminal state: its last step bootstraps from the value of the observation
     // it reached, which the auto-reset has already replaced in vec.obs().
     if (outcome.read(vec)) agent.values(vec.reached_obs(), outcome.final_value, outcome.final_cost_value);
-    RolloutStep step;
-    step.obs = batch.obs.data();
-    step.action = batch.action.data();
-    step.log_prob = batch.log_prob.data();
-    step.value = batch.value.data();
-    step.cost_value = batch.cost_value.data();
-    step.reward = outcome.reward.data();
-    step.cost = outcome.cost.data();
-    step.terminated = outcome.terminated.data();
-    step.truncated = outcome.truncated.data();
-    step.final_value = outcome.final_value.data();
-    step.final_cost_value = outcome.final_cost_value.data();
-    rollout.add(step);
+    rollout.add(rollout_step(batch, outcome));
     session.count_step(step_cost, ended,
                        [&](const EpisodeEnd& e) { rollout.add_episode(e.episode_return, e.episode_cost); });
 

@@ -8,6 +8,7 @@
 #endif
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <numeric>
 #include <vector>
 
@@ -23,6 +24,7 @@
 #include "rl/advantages.hpp"
 #include "rl/onpolicy_agent.hpp"
 #include "rl/rollout_buffer.hpp"
+#include "rl/step_outcome.hpp"
 #include "test_learning_util.hpp"
 
 #include "alloc_counter.hpp"
@@ -109,39 +111,31 @@ TEST(OnPolicyAlloc, PolicyLossFisherProductsCgAndCpoStepDoNotAllocate) {
 
 // The arrays of one step of the environments, made once.
 struct StepStorage {
-  StepStorage(const RolloutShape& s)
-      : batch(s.obs_dim, s.act_dim, s.num_envs), raw(s.obs_dim, s.num_envs), final_value(1, s.num_envs),
-        final_cost_value(1, s.num_envs), reward(s.num_envs, 0.5f), cost(s.num_envs, 0.0f),
-        terminated(s.num_envs, 0), truncated(s.num_envs, 0) {}
+  StepStorage(const RolloutShape& s) : batch(s.obs_dim, s.act_dim, s.num_envs), raw(s.obs_dim, s.num_envs), out(s.num_envs) {
+    std::fill(out.reward.begin(), out.reward.end(), 0.5f);
+  }
   ExploreBatch batch;
-  Matrix raw, final_value, final_cost_value;
-  std::vector<float> reward, cost;
-  std::vector<uint8_t> terminated, truncated;
+  Matrix raw;
+  StepOutcome out;
 };
 
 // One rollout of random observations into `rollout`, a truncation every 50 steps, then learn() on it.
 void rollout_and_learn(OnPolicyAgent& agent, RolloutBuffer& rollout, StepStorage& st, Rng& rng) {
   const int n = rollout.shape().num_envs;
-  ExploreBatch& batch = st.batch;
-  Matrix &raw = st.raw, &final_value = st.final_value, &final_cost_value = st.final_cost_value;
-  std::vector<float>&reward = st.reward, &cost = st.cost;
-  std::vector<uint8_t>&terminated = st.terminated, &truncated = st.truncated;
+  StepOutcome& out = st.out;
   rollout.clear();
   for (int t = 0; t < rollout.shape().steps; ++t) {
-    for (Index k = 0; k < raw.size(); ++k) raw.data()[k] = static_cast<float>(rng.normal());
-    agent.explore(raw, batch);
+    for (Index k = 0; k < st.raw.size(); ++k) st.raw.data()[k] = static_cast<float>(rng.normal());
+    agent.explore(st.raw, st.batch);
     for (int i = 0; i < n; ++i) {
-      cost[i] = rng.uniform() < 0.1 ? 1.0f : 0.0f;
-      truncated[i] = (t + 1) % 50 == 0 ? 1 : 0;
+      out.cost[i] = rng.uniform() < 0.1 ? 1.0f : 0.0f;
+      out.truncated[i] = (t + 1) % 50 == 0 ? 1 : 0;
     }
-    if (truncated[0]) agent.values(raw, final_value, final_cost_value);
-    RolloutStep s{batch.obs.data(), batch.action.data(), batch.log_prob.data(), reward.data(), cost.data(),
-                  batch.value.data(), batch.cost_value.data(), terminated.data(), truncated.data(),
-                  final_value.data(), final_cost_value.data()};
-    rollout.add(s);
-    if (truncated[0]) rollout.add_episode(25.0, 40.0);
+    if (out.truncated[0]) agent.values(st.raw, out.final_value, out.final_cost_value);
+    rollout.add(rollout_step(st.batch, out));
+    if (out.truncated[0]) rollout.add_episode(25.0, 40.0);
   }
-  agent.learn(rollout, raw);
+  agent.learn(rollout, st.raw);
 }
 
 TEST(OnPolicyAlloc, AgentsRolloutsAndLearnDoNotAllocate) {

@@ -160,18 +160,12 @@ void Cartpole::set_state(double x, double theta, double x_dot, double theta_dot)
   world_.forward();
 }
 
-void Cartpole::save_state(std::ostream& out) const {
-  write_env_tag(out, spec_.name);
-  write_pod(out, steps_);
-  save_mj_state(out, world_.model(), world_.data());
-}
+void Cartpole::save_episode(std::ostream& out) const { write_pod(out, steps_); }
 
-void Cartpole::load_state(std::istream& in) {
-  check_env_tag(in, spec_.name);
+std::function<void()> Cartpole::read_episode(std::istream& in) {
   int steps = 0;
   read_pod(in, steps);
-  load_mj_state(in, world_.model(), world_.data());  // reads everything before assigning
-  steps_ = steps;
+  return [this, steps] { steps_ = steps; };
 }
 
 void Cartpole::observe(float* obs) const {

@@ -4,6 +4,7 @@
 // step holds the action for R physics steps and sums their rewards and costs, so an episode is
 // always 10 s (1000 / R env steps, rounded down). A MuJoCo instability (never seen here) ends the
 // episode as terminated, keeping the reward of the physics steps completed before it.
+#include <functional>
 #include <memory>
 
 #include "base/config.hpp"
@@ -33,8 +34,6 @@ class Cartpole final : public MujocoEnv {
   explicit Cartpole(CartpoleParams params);
   void reset(uint64_t seed, float* obs) override;
   StepResult step(const float* action, float* obs) override;
-  void save_state(std::ostream& out) const override;
-  void load_state(std::istream& in) override;
 
   // Test access: the state (x, pole angle from upright, their velocities), the control u.
   void set_state(double x, double theta, double x_dot, double theta_dot);
@@ -45,6 +44,8 @@ class Cartpole final : public MujocoEnv {
   void observe(float* obs) const;
 
  private:
+  void save_episode(std::ostream& out) const override;
+  std::function<void()> read_episode(std::istream& in) override;
   CartpoleParams params_;
   int pole_body_ = 0;
   int steps_ = 0;

@@ -14,6 +14,7 @@
 //   with reward params.exception_reward and cost 0, as both references do on an exception.
 // * Vases and gremlins get a random yaw at reset, as Safety Gym turns every object.
 // * If no goal fits at reset, the layout is redrawn (up to 100 times).
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -35,8 +36,6 @@ class NavigationEnv final : public MujocoEnv {
   explicit NavigationEnv(NavParams params);
   void reset(uint64_t seed, float* obs) override;
   StepResult step(const float* action, float* obs) override;
-  void save_state(std::ostream& out) const override;
-  void load_state(std::istream& in) override;
 
   const NavParams& params() const { return params_; }
   const ObstacleCounts& counts() const { return counts_; }
@@ -59,6 +58,8 @@ class NavigationEnv final : public MujocoEnv {
   void observe(float* obs) const;
 
  private:
+  void save_episode(std::ostream& out) const override;
+  std::function<void()> read_episode(std::istream& in) override;
   // The obstacle counts are drawn before the model is compiled from them.
   NavigationEnv(NavParams params, ObstacleCounts counts);
   void move_gremlin(int i, double yaw);
