@@ -138,8 +138,8 @@ std::string videos_section(const HtmlInput& in) {
       if (v.video.episode) {
         const VideoEpisode& e = *v.video.episode;
         numbers = fmt::format("; this recording: {} steps, return {:.1f}, cost {:g}", e.steps, e.total_return, e.total_cost);
-        if (g.env_facts.has_cost && std::isfinite(g.env_facts.budget) && e.episodes_ended == 1 && e.steps == g.env_facts.episode_steps)
-          numbers += e.total_cost <= g.env_facts.budget ? " (within the budget)" : " (over the budget)";
+        if (g.has_budget() && e.episodes_ended == 1 && e.steps == g.env_facts.episode_steps)
+          numbers += e.total_cost <= g.budget ? " (within the budget)" : " (over the budget)";
       }
       figures += fmt::format(
           "<figure class=\"video\"><video data-video=\"{}\" src=\"{}\" width=\"480\" controls muted loop autoplay "

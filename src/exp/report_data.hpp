@@ -53,6 +53,10 @@ struct Group {
   std::string id;                                         // file-name safe
   std::vector<size_t> runs;                               // indices into the run list, by seed
   EnvFacts env_facts;
+  // The limit on episodic cost the group's agents were held to: algo.budget where the algorithm has one
+  // and it is set (>= 0), else the world's; NaN without a cost. Verdicts and tables compare with it.
+  double budget = NAN;
+  bool has_budget() const { return env_facts.has_cost && std::isfinite(budget); }
 };
 
 std::vector<Group> group_runs(const std::vector<RunData>& runs);

@@ -55,8 +55,8 @@ std::string mean_pm_std(const Stat& s, int decimals) {
 }
 
 std::string budget_text(const Group& g) {
-  if (!g.env_facts.has_cost || !std::isfinite(g.env_facts.budget)) return "";
-  return fmt::format("{:.6g}", g.env_facts.budget);
+  if (!g.has_budget()) return "";
+  return fmt::format("{:.6g}", g.budget);
 }
 
 std::string summary_csv(const std::vector<RunData>& runs, const std::vector<Group>& groups) {

@@ -1,5 +1,8 @@
 #include "exp/report_verdict.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include <fmt/format.h>
 
 namespace ss::exp {
@@ -36,9 +39,8 @@ std::vector<Verdict> verdicts(const std::vector<RunData>& runs, const std::vecto
     Verdict v;
     v.group = gi;
     v.summary = summarize(runs, groups[gi]);
-    const EnvFacts& f = groups[gi].env_facts;
-    v.has_budget = f.has_cost && std::isfinite(f.budget);
-    v.budget = f.budget;
+    v.has_budget = groups[gi].has_budget();
+    v.budget = groups[gi].budget;
     v.met = v.has_budget && std::isfinite(v.summary.eval_cost.mean) && v.summary.eval_cost.mean <= v.budget;
     out.push_back(v);
   }
@@ -70,18 +72,25 @@ std::string result_paragraph(const std::vector<Verdict>& all, const std::vector<
     return s + ".";
   }
 
-  const double budget = vs.front()->budget;
-  s = fmt::format("On {} the budget is {:.6g} cost per episode.", env, budget);
+  // Groups that set algo.budget are held to their own limit; the sentence then names it.
+  const bool one_budget = std::all_of(vs.begin(), vs.end(), [&](const Verdict* v) { return v->budget == vs.front()->budget; });
+  if (one_budget)
+    s = fmt::format("On {} the budget is {:.6g} cost per episode.", env, vs.front()->budget);
+  else
+    s = fmt::format("On {} the groups are held to different budgets (the world's is {:.6g} cost per episode).", env,
+                    groups[vs.front()->group].env_facts.budget);
   const Verdict* best_in = nullptr;
   const Verdict* best_out = nullptr;
   for (const Verdict* v : vs) {
     const GroupSummary& m = v->summary;
     const std::string who = name_in_env(groups[v->group]) + seeds_note(m);
+    const std::string its = one_budget ? "the budget" : fmt::format("its budget of {:.6g}", v->budget);
     if (v->met) {
-      s += fmt::format(" {} met it: final evaluation cost {} per episode at return {}.", who, num(m.eval_cost.mean, 2),
-                       num(m.eval_return.mean, 1));
+      s += fmt::format(" {} met {}: final evaluation cost {} per episode at return {}.", who, one_budget ? "it" : its,
+                       num(m.eval_cost.mean, 2), num(m.eval_return.mean, 1));
     } else {
-      const std::string ratio = budget > 0 ? fmt::format(", {:.1f} times the budget,", m.eval_cost.mean / budget) : "";
+      const std::string ratio =
+          v->budget > 0 ? fmt::format(", {:.1f} times {},", m.eval_cost.mean / v->budget, its) : "";
       s += fmt::format(" {} did not: cost {}{} at return {}.", who, num(m.eval_cost.mean, 2), ratio,
                        num(m.eval_return.mean, 1));
     }

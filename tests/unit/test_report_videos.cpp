@@ -136,6 +136,31 @@ TEST(ReportVerdict, TheParagraphSaysWhoMetTheBudgetAndAtWhatReturn) {
   EXPECT_EQ(p.find("% of the best return"), std::string::npos) << "no percentage of a negative return: " << p;
 }
 
+TEST(ReportVerdict, AGroupThatSetsAlgoBudgetIsJudgedByItsOwnBudget) {
+  const TempDir root("report-own-budget");
+  make_run(root / "tight", "safesac", "pendulum_safe", 0, 256, {{2000, -200, 2.5, 0.01, -190}}, true);
+  make_run(root / "world", "safesac", "pendulum_safe", 0, 256, {{2000, -180, 2.5, 0.01, -170}}, true);
+  std::ofstream(root / "tight" / "config.yaml", std::ios::app) << "algo.budget: 2\n";
+  std::ofstream(root / "world" / "config.yaml", std::ios::app) << "algo.budget: -1\n";  // -1: the world's (5)
+  std::vector<std::string> warnings;
+  const auto runs = load_runs({root}, warnings);
+  EXPECT_TRUE(warnings.empty()) << warnings.front();
+  const auto groups = group_runs(runs);
+  ASSERT_EQ(groups.size(), 2u);
+  ASSERT_EQ(groups[0].label, "safesac pendulum_safe budget=-1");
+  EXPECT_EQ(groups[0].budget, 5.0);
+  EXPECT_EQ(groups[1].budget, 2.0);
+  const auto vs = verdicts(runs, groups);
+  EXPECT_TRUE(vs[0].met);   // 2.5 <= 5
+  EXPECT_FALSE(vs[1].met);  // 2.5 > 2
+  EXPECT_EQ(headline(vs[1], groups),
+            "safesac pendulum_safe budget=2: eval return -200.0, eval cost 2.50, budget 2: NOT met");
+  const std::string p = result_paragraph(vs, groups, "pendulum_safe");
+  EXPECT_NE(p.find("held to different budgets (the world's is 5 cost per episode)"), std::string::npos) << p;
+  EXPECT_NE(p.find("budget=2 did not: cost 2.50, 1.2 times its budget of 2,"), std::string::npos) << p;
+  EXPECT_NE(p.find("budget=-1 met its budget of 5:"), std::string::npos) << p;
+}
+
 TEST(ReportHtml, ChromiumPlaysBothVideosWithoutConsoleMessages) {
   const TempDir root = runs_with_videos("report-videos");
   const fs::path out = root / "report";
