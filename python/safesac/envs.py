@@ -24,6 +24,9 @@ def _env_overrides(values):
 def _spaces(spec):
     low = np.full(spec["obs_dim"], -np.inf, dtype=np.float32)
     high = np.full(spec["obs_dim"], np.inf, dtype=np.float32)
+    if spec["obs_low"]:  # the bounds the world guarantees (pendulum's cos, sin and clipped speed)
+        low[:] = spec["obs_low"]
+        high[:] = spec["obs_high"]
     low[spec["proximity_obs"]] = 0.0  # pseudo-lidar proximities lie in [0, 1]
     high[spec["proximity_obs"]] = 1.0
     observation = spaces.Box(low, high, dtype=np.float32)

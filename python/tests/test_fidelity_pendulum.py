@@ -12,6 +12,8 @@ EPISODES, STEPS, TOL = 100, 200, 1e-5
 def test_pendulum_matches_gymnasiums_pendulum_v1():
     ref = gymnasium.make("Pendulum-v1")  # with its TimeLimit (200 steps)
     ours = safesac.make("pendulum")
+    np.testing.assert_array_equal(ours.observation_space.low, ref.observation_space.low)
+    np.testing.assert_array_equal(ours.observation_space.high, ref.observation_space.high)
     rng = np.random.default_rng(16)
     worst = {"obs": 0.0, "reward": 0.0}
     for k in range(EPISODES):

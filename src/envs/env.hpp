@@ -23,6 +23,9 @@ struct EnvSpec {
   double budget = 25.0;  // default limit on episodic cost for this task
   // Observation indices holding pseudo-lidar proximities s = max(0, D - d) / D in [0, 1] (1: touching).
   std::vector<int> proximity_obs;
+  // Bounds the world guarantees for each observation (Gymnasium's observation_space): empty, or obs_dim
+  // entries each, -inf / +inf where there is none. The proximities' [0, 1] needs no entry here.
+  std::vector<float> obs_low, obs_high;
 };
 
 // A lidar proximity s as the feature -log(1 - s), s capped at kNearestProximity (feature <= 6.9):

@@ -31,6 +31,8 @@ Pendulum::Pendulum(PendulumParams params) : params_(params) {
   spec_.max_episode_steps = kEpisodeSteps;
   spec_.has_cost = params.safe;
   spec_.budget = params.safe ? params.budget : 0.0;
+  spec_.obs_low = {-1.0f, -1.0f, static_cast<float>(-kMaxSpeed)};  // cos, sin, clipped speed: as Pendulum-v1
+  spec_.obs_high = {1.0f, 1.0f, static_cast<float>(kMaxSpeed)};
 }
 
 bool Pendulum::in_forbidden_sector(double theta) const {

@@ -31,7 +31,9 @@ EnvSpec hosted_env_spec(const Config& c) {
                  .max_episode_steps = static_cast<int>(c.get_int("env.episode_steps")),
                  .has_cost = c.get_bool("env.has_cost"),
                  .budget = c.get_real("env.budget"),
-                 .proximity_obs = {}};
+                 .proximity_obs = {},
+                 .obs_low = {},
+                 .obs_high = {}};
 }
 
 const EnvEntry& hosted_entry() {

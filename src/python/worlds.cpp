@@ -236,6 +236,8 @@ pyb::dict spec_dict(const EnvSpec& s) {
   d["has_cost"] = s.has_cost;
   d["budget"] = s.budget;
   d["proximity_obs"] = s.proximity_obs;
+  d["obs_low"] = s.obs_low;
+  d["obs_high"] = s.obs_high;
   return d;
 }
 

@@ -46,7 +46,12 @@ std::vector<std::unique_ptr<Env>> pendulums(int n) {
 // Emits a NaN observation on its third step.
 class NanEnv final : public Env {
  public:
-  NanEnv() { spec_ = {"nan", 1, 1, 10, false, 0.0, {}}; }
+  NanEnv() {
+    spec_.name = "nan";
+    spec_.obs_dim = spec_.act_dim = 1;
+    spec_.max_episode_steps = 10;
+    spec_.budget = 0.0;
+  }
   const EnvSpec& spec() const override { return spec_; }
   void reset(uint64_t, float* obs) override { t_ = 0; obs[0] = 0; }
   StepResult step(const float*, float* obs) override {
