@@ -140,15 +140,17 @@ def _eval_source(run_dir, env):
     return adapter.EnvSource(env if env is not None else recorded["id"])
 
 
-def evaluate(run_dir, episodes=10, overrides=None, *, checkpoint=None, video=None, video_steps=0, out=None, env=None,
-             sampled=False):
+def evaluate(run_dir, episodes=10, overrides=None, *, checkpoint=None, video=None, video_steps=0, video_episode=0,
+             out=None, env=None, sampled=False):
     """`safesac eval`: the run's mean action over `episodes` episodes (on the run's evaluation seeds),
     written to DIR/eval.json (or `out`) and returned as a dict. overrides: env.* and seed only. A run on
     a Python environment is evaluated on `env` (default: a new one made from its recorded id).
-    sampled=True: actions sampled as in training (`safesac eval --sampled`, DIR/eval_sampled.json)."""
+    sampled=True: actions sampled as in training (`safesac eval --sampled`, DIR/eval_sampled.json).
+    video: an MP4 of episode `video_episode` (default the first; the returned episode_costs say which to film)."""
     run_dir = str(run_dir)
     return _core.evaluate(run_dir, int(episodes), _overrides(overrides), "" if checkpoint is None else str(checkpoint),
-                          "" if video is None else str(video), int(video_steps), "" if out is None else str(out),
+                          "" if video is None else str(video), int(video_steps), int(video_episode),
+                          "" if out is None else str(out),
                           _eval_source(run_dir, env), bool(sampled))
 
 

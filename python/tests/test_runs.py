@@ -74,6 +74,8 @@ def test_evaluate_and_export_are_the_clis(tmp_path, short, cli):
     assert sampled.pop("out") == str(run / "eval_sampled.json")
     assert sampled == json.loads((tmp_path / "cli_sampled.json").read_text())
     assert sampled["actions"] == "sampled" and sampled["mean_action"] != ours["mean_action"]
+    with pytest.raises(ValueError, match="--video-episode: 5 is not one of the 3 episodes"):
+        safesac.evaluate(run, episodes=3, video=tmp_path / "v.mp4", video_episode=5)
     msg = safesac.export(run, tmp_path / "py.hpp")
     cli("export", run, "--out", tmp_path / "cli.hpp")
     assert "exported saclag on pendulum_safe" in msg

@@ -40,7 +40,10 @@ void add_eval_command(CLI::App& app) {
       "sample the actions from the policy as training does, instead of its mean (the policy whose cost the "
       "multipliers hold at the budget); writes DIR/eval_sampled.json");
   cmd->add_option("--checkpoint", args->checkpoint, "a checkpoint file (default: the latest, else agent.bin)");
-  cmd->add_option("--video", args->video, "also record the first episode as an MP4");
+  cmd->add_option("--video", args->video, "also record one episode (the first, or --video-episode) as an MP4");
+  cmd->add_option("--video-episode", args->video_episode,
+                  "which episode --video records, 0 to episodes - 1 (eval.json lists every episode's cost: film the "
+                  "costliest)");
   cmd->add_option("--video-steps", args->video_steps, "at most this many steps of it (default: all)");
   cmd->add_option("--out", args->out, "where to write the JSON (default DIR/eval.json, with --sampled DIR/eval_sampled.json)");
   cmd->add_option("overrides", args->overrides, "env.KEY=VALUE or seed=N: evaluate on another configuration");

@@ -91,10 +91,10 @@ pyb::dict train(const std::vector<std::string>& overrides, const std::string& co
 }
 
 pyb::object evaluate(const std::string& run, int episodes, const std::vector<std::string>& overrides,
-                     const std::string& checkpoint, const std::string& video, int video_steps, const std::string& out,
-                     const pyb::object& env_source, bool sampled) {
+                     const std::string& checkpoint, const std::string& video, int video_steps, int video_episode,
+                     const std::string& out, const pyb::object& env_source, bool sampled) {
   EvalRunRequest request{.run = run, .episodes = episodes, .video = video, .video_steps = video_steps,
-                         .checkpoint = checkpoint, .out = out,
+                         .video_episode = video_episode, .checkpoint = checkpoint, .out = out,
                          .actions = sampled ? EvalActions::sampled : EvalActions::mean, .overrides = overrides};
   if (!env_source.is_none()) request.make_env = python_envs(env_source, env_spec(RunReader(run).config(overrides)));
   nlohmann::json j;
@@ -148,7 +148,8 @@ void bind_runs(pyb::module_& m) {
   m.def("train", &train, pyb::arg("overrides"), pyb::arg("config_file"), pyb::arg("dir"), pyb::arg("overwrite"),
         pyb::arg("resume"), pyb::arg("env_source"), pyb::arg("progress"), pyb::arg("started"));
   m.def("evaluate", &evaluate, pyb::arg("run"), pyb::arg("episodes"), pyb::arg("overrides"), pyb::arg("checkpoint"),
-        pyb::arg("video"), pyb::arg("video_steps"), pyb::arg("out"), pyb::arg("env_source"), pyb::arg("sampled"));
+        pyb::arg("video"), pyb::arg("video_steps"), pyb::arg("video_episode"), pyb::arg("out"), pyb::arg("env_source"),
+        pyb::arg("sampled"));
   m.def(
       "export",
       [](const std::string& run, const std::string& out, const std::string& checkpoint, const std::string& ns) {

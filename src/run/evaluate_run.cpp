@@ -18,6 +18,9 @@ nlohmann::json evaluate_run(const EvalRunRequest& args) {
       throw ConfigError("'" + kv + "': eval accepts only env.* and seed= overrides (the policy is the run's)");
   }
   if (args.episodes < 1) throw ConfigError("--episodes: must be at least 1");
+  if (args.video_episode < 0 || args.video_episode >= args.episodes)
+    throw ConfigError("--video-episode: " + std::to_string(args.video_episode) + " is not one of the " +
+                      std::to_string(args.episodes) + " episodes (0 to " + std::to_string(args.episodes - 1) + ")");
   LoadedPolicy p =
       RunReader(args.run).policy(args.overrides, args.checkpoint.string(), PolicyPreference::checkpoint_first);
   print_warnings(p.warnings);
@@ -29,7 +32,7 @@ nlohmann::json evaluate_run(const EvalRunRequest& args) {
 
   std::unique_ptr<EpisodeRecorder> video;
   if (!args.video.empty())
-    video = std::make_unique<EpisodeRecorder>(args.video, VideoSettings{}, 0,
+    video = std::make_unique<EpisodeRecorder>(args.video, VideoSettings{}, args.video_episode,
                                               args.video_steps > 0 ? args.video_steps : INT_MAX);
   const EnvFactory make = args.make_env ? args.make_env : EnvFactory([&p] { return make_env(p.cfg); });
   const EvalResult ev = evaluate(*p.agent, make, args.episodes, eval_seed, video.get(), args.actions);
@@ -76,7 +79,10 @@ nlohmann::json evaluate_run(const EvalRunRequest& args) {
       {"episode_costs", costs},
       {"episode_lengths", lengths},
   };
-  if (video) j["video"] = args.video.string();
+  if (video) {
+    j["video"] = args.video.string();
+    j["video_episode"] = args.video_episode;
+  }
   const std::filesystem::path out = !args.out.empty() ? args.out : args.run / (sampled ? "eval_sampled.json" : "eval.json");
   write_file_atomic(out, j.dump(2) + "\n");
   j["out"] = out.string();

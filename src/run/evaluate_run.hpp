@@ -14,8 +14,9 @@ namespace ss {
 struct EvalRunRequest {
   std::filesystem::path run;
   int episodes = 10;
-  std::filesystem::path video;          // also record the first episode as an MP4 ("": none)
+  std::filesystem::path video;          // also record one episode as an MP4 ("": none)
   int video_steps = 0;                  // at most this many of its steps (0: all)
+  int video_episode = 0;                // which episode (0 .. episodes - 1): e.g. the costliest of a first eval
   std::filesystem::path checkpoint;     // "": the latest checkpoint, else agent.bin
   std::filesystem::path out;            // "": DIR/eval.json (DIR/eval_sampled.json for sampled actions)
   EvalActions actions = EvalActions::mean;

@@ -1,5 +1,7 @@
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -8,6 +10,13 @@
 
 using namespace ss::test;
 namespace fs = std::filesystem;
+
+namespace {
+std::string file_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+}  // namespace
 
 TEST(Cli, BadOverridesFailWithOneLineNamingTheKeyAndWriteNothing) {
   const TempDir dir("bad");
@@ -128,6 +137,19 @@ TEST(Cli, TrainingRecordsEvaluationVideosAndEvalAndRenderUseTheRun) {
   EXPECT_EQ(ev["episodes"], 2);
   EXPECT_EQ(ev["actions"], "mean");
   EXPECT_EQ(ev["video"], eval_video.string());
+  EXPECT_EQ(ev["video_episode"], 0);
+
+  // --video-episode films another of the episodes (another layout: other frames); one outside them is refused.
+  const fs::path second_video = dir / "eval_episode1.mp4";
+  const auto e1 = run_command(safesac() + "eval " + run.string() + " --episodes 2 --video " + second_video.string() +
+                              " --video-episode 1 --out " + (dir / "eval1.json").string());
+  ASSERT_EQ(e1.exit_code, 0) << e1.output;
+  EXPECT_NE(probe_video(second_video).find(",40"), std::string::npos);
+  EXPECT_NE(file_bytes(second_video), file_bytes(eval_video));
+  const auto bad = run_command(safesac() + "eval " + run.string() + " --episodes 2 --video " +
+                               (dir / "x.mp4").string() + " --video-episode 2");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--video-episode: 2 is not one of the 2 episodes (0 to 1)"), std::string::npos) << bad.output;
 
   // --sampled: the same start states with actions sampled as in training, into eval_sampled.json (eval.json
   // stays the mean action's).
