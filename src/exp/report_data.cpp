@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <set>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
+#include "algos/multiplier.hpp"
 #include "run/run_reader.hpp"
 
 namespace ss::exp {
@@ -46,6 +46,7 @@ RunData load_run(const fs::path& dir, std::vector<std::string>& warnings) {
   run.env = cfg.get_string("env");
   run.experiment = cfg.get_string("experiment");
   run.seed = cfg.get_int("seed");
+  if (cfg.has("algo.budget")) run.algo_budget = budget_from(cfg, NAN);  // NaN: the world's
   run.metrics = reader.metrics(&warnings);
   run.info = reader.info();
   std::optional<RunSummary> summary;
@@ -127,20 +128,6 @@ EnvFacts env_facts_of(const RunData& run) {
   return f;
 }
 
-namespace {
-
-// algo.budget of the resolved config where it is set (-1: the world's), else the world's budget.
-double budget_of(const RunData& run, const EnvFacts& world) {
-  if (!world.has_cost) return NAN;
-  const auto it = run.config.find("algo.budget");
-  if (it == run.config.end()) return world.budget;
-  char* end = nullptr;
-  const double b = std::strtod(it->second.c_str(), &end);
-  return end != it->second.c_str() && *end == '\0' && b >= 0 ? b : world.budget;
-}
-
-}  // namespace
-
 std::vector<Group> group_runs(const std::vector<RunData>& runs) {
   std::map<std::pair<std::string, std::string>, std::vector<size_t>> by_pair;
   for (size_t i = 0; i < runs.size(); ++i) by_pair[{runs[i].env, runs[i].algo}].push_back(i);
@@ -183,7 +170,8 @@ std::vector<Group> group_runs(const std::vector<RunData>& runs) {
       std::sort(idx.begin(), idx.end(), [&](size_t a, size_t b) { return runs[a].seed < runs[b].seed; });
       g.runs = idx;
       g.env_facts = env_facts_of(runs[idx.front()]);
-      g.budget = budget_of(runs[idx.front()], g.env_facts);
+      const double own = runs[idx.front()].algo_budget;
+      g.budget = !g.env_facts.has_cost ? NAN : std::isfinite(own) ? own : g.env_facts.budget;
       groups.push_back(std::move(g));
     }
   }

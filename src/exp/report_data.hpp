@@ -26,6 +26,7 @@ struct RunData {
   bool finished = false;                      // summary.json present
   double env_steps = 0, wall_seconds = NAN, eval_return = NAN, eval_cost = NAN, train_cost_rate = NAN;
   double summary_budget = NAN;
+  double algo_budget = NAN;  // algo.budget where the algorithm has the key and sets it (algos' budget_from)
 
   // (env_steps, value) for the finite values of one column.
   std::vector<std::pair<double, double>> column(const std::string& name) const;
