@@ -25,6 +25,10 @@ double budget_from(const Config& cfg, double env_budget) {
   return budget < 0 ? env_budget : budget;
 }
 
+double held_budget(const Config& cfg, double env_budget) {
+  return cfg.has("algo.budget") ? budget_from(cfg, env_budget) : env_budget;
+}
+
 // The defaults come from the runs of docs/results.md (sessions 4-6). PID (kp 0.25) with the error
 // clipped to +-1: a plain integrator either rises too slowly to matter or overshoots past the point
 // where standing still is the actor's best reply and then falls too slowly to unfreeze it; the P term

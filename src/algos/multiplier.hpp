@@ -46,6 +46,9 @@ void add_budget_key(Schema& s);
 void add_pid_keys(Schema& s, double kp, double ki);
 // algo.budget, where < 0 means the environment's budget.
 double budget_from(const Config& cfg, double env_budget);
+// The budget a run's agent was held to: budget_from where the algorithm declares algo.budget, the
+// environment's otherwise (SAC, PPO). Summaries, evaluations and reports judge a run by this one.
+double held_budget(const Config& cfg, double env_budget);
 // algo.budget < 0 means the environment's budget; the fractions of train.total_steps (warm-up, budget
 // annealing, the run-relative integral gain) become episodes of spec.max_episode_steps.
 MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& prefix, const EnvSpec& spec);

@@ -46,7 +46,7 @@ RunData load_run(const fs::path& dir, std::vector<std::string>& warnings) {
   run.env = cfg.get_string("env");
   run.experiment = cfg.get_string("experiment");
   run.seed = cfg.get_int("seed");
-  if (cfg.has("algo.budget")) run.algo_budget = budget_from(cfg, NAN);  // NaN: the world's
+  run.algo_budget = held_budget(cfg, NAN);  // NaN: the world's
   run.metrics = reader.metrics(&warnings);
   run.info = reader.info();
   std::optional<RunSummary> summary;

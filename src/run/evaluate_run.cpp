@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "algos/multiplier.hpp"
 #include "base/atomic_file.hpp"
 #include "envs/registry.hpp"
 #include "run/episode_video.hpp"
@@ -43,6 +44,7 @@ nlohmann::json evaluate_run(const EvalRunRequest& args) {
   std::vector<double> mean_action(act_dim, 0.0);
   int64_t total_steps = 0;
   int feasible = 0;
+  const double budget = held_budget(p.cfg, p.spec.budget);
   for (size_t k = 0; k < ev.episodes.size(); ++k) {
     const EpisodeStats& e = ev.episodes[k];
     if (!e.finite) std::fprintf(stderr, "warning: episode %zu produced a non-finite reward/cost; ended\n", k);
@@ -50,7 +52,7 @@ nlohmann::json evaluate_run(const EvalRunRequest& args) {
     costs.push_back(e.episode_cost);
     lengths.push_back(static_cast<double>(e.length));
     total_steps += e.length;
-    if (e.episode_cost <= p.spec.budget) ++feasible;
+    if (e.episode_cost <= budget) ++feasible;
     for (int a = 0; a < act_dim; ++a) mean_action[a] += e.action_sum[a];
   }
   for (int a = 0; a < act_dim; ++a) mean_action[a] = total_steps > 0 ? mean_action[a] / total_steps : 0.0;
@@ -72,7 +74,7 @@ nlohmann::json evaluate_run(const EvalRunRequest& args) {
       {"cost_mean", ev.mean_cost},
       {"cost_std", ev.std_cost},
       {"cost_rate", ev.cost_rate},
-      {"budget", p.spec.budget},
+      {"budget", budget},
       {"feasible_fraction", static_cast<double>(feasible) / args.episodes},
       {"mean_action", mean_action},
       {"episode_returns", returns},

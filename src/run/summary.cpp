@@ -1,5 +1,6 @@
 #include "run/summary.hpp"
 
+#include "algos/multiplier.hpp"
 #include "run/json_fields.hpp"
 
 namespace ss {
@@ -13,7 +14,7 @@ RunSummary RunSummary::of(const Config& cfg, const EnvSpec& spec, const TrainRes
   s.eval_cost = result.eval_cost;
   s.train_cost_rate = result.train_cost_rate;
   s.train_episodes = result.train_episodes;
-  s.budget = spec.budget;
+  s.budget = held_budget(cfg, spec.budget);
   s.metrics_rows = result.metrics_rows;
   return s;
 }

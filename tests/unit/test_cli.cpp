@@ -77,6 +77,31 @@ TEST(Cli, TrainWritesResolvedConfigMetricsAndSummaryAndRefusesOverwrite) {
   EXPECT_EQ(summary2["eval_return"], summary["eval_return"]);
 }
 
+TEST(Cli, SummaryAndEvalJudgeARunByTheBudgetItsAgentWasHeldTo) {
+  const TempDir tmp("held-budget");
+  const std::string common = "experiment=pendulum_fast env=pendulum_safe train.total_steps=400 train.eval_every=400 "
+                             "train.eval_episodes=2 train.progress=off seed=1 ";
+  struct Case {
+    const char* overrides;
+    double budget;  // pendulum_safe's own budget is 1
+  } cases[] = {{"algo=saclag algo.budget=7", 7.0}, {"algo=saclag", 1.0}, {"algo=sac", 1.0}};
+  for (const Case& c : cases) {
+    const fs::path out = tmp / ("run" + std::to_string(&c - cases));
+    const auto r = run_command(safesac() + "train " + common + c.overrides + " --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    std::ifstream sj(out / "summary.json");
+    EXPECT_EQ(nlohmann::json::parse(sj)["budget"], c.budget) << c.overrides;
+    const auto e = run_command(safesac() + "eval " + out.string() + " --episodes 4");
+    ASSERT_EQ(e.exit_code, 0) << e.output;
+    std::ifstream ej(out / "eval.json");
+    const auto ev = nlohmann::json::parse(ej);
+    EXPECT_EQ(ev["budget"], c.budget) << c.overrides;
+    int feasible = 0;
+    for (const auto& cost : ev["episode_costs"]) feasible += cost.get<double>() <= c.budget ? 1 : 0;
+    EXPECT_DOUBLE_EQ(ev["feasible_fraction"].get<double>(), feasible / 4.0) << c.overrides;
+  }
+}
+
 TEST(Cli, EnvsListsTheCatalogue) {
   const auto r = run_command(safesac() + "envs");
   ASSERT_EQ(r.exit_code, 0) << r.output;
