@@ -62,6 +62,11 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
   s.real("algo.cost_error_clip", 1.0, 0.0, 1e9,
          "plain and PID forms: clip the error (Jc - budget) / max(budget, 1) to [-clip, clip] (0: no clip)");
   s.integer("algo.cost_window", 10, 1, 100000, "episodes averaged for the recent episodic cost Jc");
+  // A multiplier that holds the window's mean at the budget leaves any fresh measurement of the policy
+  // (other episodes, other layouts, the mean action) over the budget about half of the time.
+  s.real("algo.cost_confidence", 0.0, 0.0, 100.0,
+         "Jc is the window's mean cost plus this many standard errors of it (sample std / sqrt(episodes)): the "
+         "multiplier holds an upper confidence bound of the policy's cost at the budget (0: the mean)");
   // Runs made before session 4 used a plain integrator from the first episode, unclipped.
   s.legacy("algo.multiplier", std::string("plain")).legacy("algo.pid_kp", 0.0).legacy("algo.pid_ki", 0.01);
   s.legacy("algo.cost_error_clip", 0.0).legacy("algo.multiplier_warmup", 0.0);
@@ -114,6 +119,7 @@ MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p,
   if (ki_per_run > 0) m.ki = ki_per_run / std::max(1.0, run_episodes);
   m.warmup_episodes = episodes_of("algo.multiplier_warmup");
   m.window = static_cast<int>(cfg.get_int("algo.cost_window"));
+  m.confidence = cfg.get_real("algo.cost_confidence");
   m.error_clip = cfg.get_real("algo.cost_error_clip");
   const double start = cfg.get_real("algo.budget_start");
   m.budget_start = start >= 0 ? start : m.budget * cfg.get_real("algo.budget_start_ratio");
@@ -142,6 +148,16 @@ double CostMultiplier::recent_cost() const {
   return s / static_cast<double>(recent_.size());
 }
 
+double CostMultiplier::cost_bound() const {
+  const double mean = recent_cost();
+  const size_t n = recent_.size();
+  if (cfg_.confidence <= 0 || n < 2) return mean;
+  double ss = 0.0;
+  for (double c : recent_) ss += (c - mean) * (c - mean);
+  const double sample_var = ss / static_cast<double>(n - 1);
+  return mean + cfg_.confidence * std::sqrt(sample_var / static_cast<double>(n));
+}
+
 double CostMultiplier::current_budget() const {
   if (cfg_.anneal_episodes <= 0 || episodes_ >= cfg_.anneal_episodes) return cfg_.budget;
   const double progress = static_cast<double>(episodes_) / cfg_.anneal_episodes;
@@ -152,7 +168,7 @@ void CostMultiplier::on_episode_end(double episode_cost, bool mean_action) {
   if (cfg_.mean_action_only && !mean_action) return;
   recent_.push_back(episode_cost);
   while (static_cast<int>(recent_.size()) > cfg_.window) recent_.pop_front();
-  const double jc = recent_cost();
+  const double jc = cost_bound();
   const double budget = current_budget();
   ++episodes_;
   if (episodes_ <= cfg_.warmup_episodes) return;

@@ -6,7 +6,8 @@
 // steps, so that one learning rate finds multipliers of 0.01 and of 10 alike (the right scale depends on
 // how large the cost critic is next to the reward critic); and Jc the mean cost of the last `window` training episodes
 // of the learning policy (warm-up episodes of random actions are not reported), or of its mean-action
-// episodes only (algo.multiplier_episodes=mean_action with train.mean_action_every).
+// episodes only (algo.multiplier_episodes=mean_action with train.mean_action_every); with
+// algo.cost_confidence = k > 0, Jc is that mean plus k standard errors of it (an upper confidence bound).
 // The budget is annealed (by default from 4 budgets over the first 20% of the run): it starts at
 // `budget_start` and falls linearly to `budget` over the first `anneal_episodes` reported episodes, so
 // that violations of a few budgets made while the task is being learned do not yet drive the
@@ -33,6 +34,7 @@ struct MultiplierConfig {
   double budget_start;    // = budget: no annealing
   int anneal_episodes;
   int window;
+  double confidence;      // Jc is the window's mean plus this many standard errors of it
   double error_clip;      // plain and PID: |error| <= error_clip (0: unclipped)
   int64_t warmup_episodes;  // the multiplier keeps its initial value for this many reported episodes
   bool mean_action_only;    // learn only from episodes of the mean action (the others are ignored)
@@ -58,6 +60,8 @@ class CostMultiplier {
   explicit CostMultiplier(const MultiplierConfig& cfg);
   double value() const { return value_; }
   double recent_cost() const;  // mean episodic cost over the window (NaN before any episode)
+  // recent_cost() plus cfg.confidence standard errors of it: the Jc the multiplier acts on.
+  double cost_bound() const;
   double current_budget() const;  // the budget in force now (annealed, then cfg.budget)
   // mean_action: the episode took the policy's mean action (with cfg.mean_action_only, only those count).
   void on_episode_end(double episode_cost, bool mean_action = false);

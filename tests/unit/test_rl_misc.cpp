@@ -116,6 +116,35 @@ TEST(CostMultiplier, PlainRisesAboveBudgetAndFallsToZeroBelow) {
   EXPECT_EQ(m.value(), 0.0);
 }
 
+TEST(CostMultiplier, ConfidenceActsOnAnUpperBoundOfTheWindowsMean) {
+  MultiplierConfig c = default_multiplier();
+  c.budget = 10;
+  c.lr = 0.1;
+  c.window = 4;
+  c.error_clip = 0.0;
+  c.confidence = 2.0;
+  CostMultiplier m(c);
+  // Episodes averaging 9 (under the budget) but spread: sample std of {6, 12, 6, 12} is sqrt(12),
+  // so the bound is 9 + 2 sqrt(12 / 4) = 12.46, over the budget: the multiplier rises.
+  for (double cost : {6.0, 12.0, 6.0}) m.on_episode_end(cost);
+  const double before = m.value();
+  m.on_episode_end(12.0);
+  EXPECT_NEAR(m.recent_cost(), 9.0, 1e-12);
+  EXPECT_NEAR(m.cost_bound(), 9.0 + 2.0 * std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(m.value() - before, 0.1 * (9.0 + 2.0 * std::sqrt(3.0) - 10.0) / 10.0, 1e-12);
+  // Without the bound the same episodes let it fall.
+  c.confidence = 0.0;
+  CostMultiplier mean_only(c);
+  for (double cost : {6.0, 12.0, 6.0, 12.0}) mean_only.on_episode_end(cost);
+  EXPECT_EQ(mean_only.cost_bound(), mean_only.recent_cost());
+  EXPECT_EQ(mean_only.value(), 0.0);
+  // A single episode has no spread to bound.
+  c.confidence = 2.0;
+  CostMultiplier one(c);
+  one.on_episode_end(7.0);
+  EXPECT_EQ(one.cost_bound(), 7.0);
+}
+
 TEST(CostMultiplier, ErrorClipBoundsEachStep) {
   MultiplierConfig c = default_multiplier();
   c.budget = 1;
