@@ -67,6 +67,7 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
   s.real("algo.cost_confidence", 0.0, 0.0, 100.0,
          "Jc is the window's mean cost plus this many standard errors of it (sample std / sqrt(episodes)): the "
          "multiplier holds an upper confidence bound of the policy's cost at the budget (0: the mean)");
+  s.legacy("algo.cost_confidence", 0.0);  // runs before session 10: the mean
   // Runs made before session 4 used a plain integrator from the first episode, unclipped.
   s.legacy("algo.multiplier", std::string("plain")).legacy("algo.pid_kp", 0.0).legacy("algo.pid_ki", 0.01);
   s.legacy("algo.cost_error_clip", 0.0).legacy("algo.multiplier_warmup", 0.0);
@@ -77,10 +78,11 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
          "the budget at the first episode in cost units, instead of algo.budget_start_ratio (-1: use the ratio)");
   s.integer("algo.budget_anneal_episodes", 0, 0, 1e9,
             "episodes over which the budget falls from its start, instead of algo.budget_anneal (0: use the fraction)");
-  s.string("algo.multiplier_episodes", "all", {"all", "mean_action"},
-           "the training episodes whose cost drives the multiplier: all of them (sampled actions), or only the "
+  s.string("algo.multiplier_episodes", "all", {"all", "mean_action", "larger"},
+           "the training episodes whose cost drives the multiplier: all of them (sampled actions); only the "
            "mean-action ones that train.mean_action_every interleaves (the policy the evaluations measure; the "
-           "schedules above then count those episodes only)");
+           "schedules above then count those episodes only); or larger: the larger of the mean-action episodes' "
+           "and the sampled episodes' recent means, each over its own window (the schedules count every episode)");
   s.legacy("algo.multiplier_episodes", std::string("all"));  // runs before session 7: every episode
   // Runs made before session 6 had neither the run-relative gain nor the relative budget schedule.
   s.legacy("algo.pid_ki_per_run", 0.0).legacy("algo.budget_start_ratio", 1.0).legacy("algo.budget_anneal", 0.0);
@@ -103,13 +105,17 @@ MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p,
   const int64_t planned = cfg.get_int("train.schedule_steps");
   double run_episodes = static_cast<double>(planned > 0 ? planned : cfg.get_int("train.total_steps")) /
                         std::max(1, spec.max_episode_steps);
-  m.mean_action_only = cfg.get_string("algo.multiplier_episodes") == "mean_action";
-  if (m.mean_action_only) {
+  const std::string episodes = cfg.get_string("algo.multiplier_episodes");
+  m.episodes = episodes == "mean_action" ? MultiplierConfig::Episodes::mean_action
+               : episodes == "larger"    ? MultiplierConfig::Episodes::larger
+                                         : MultiplierConfig::Episodes::all;
+  if (m.episodes != MultiplierConfig::Episodes::all) {
     const int64_t every = cfg.get_int("train.mean_action_every");
     if (every <= 0)
-      throw ConfigError("algo.multiplier_episodes=mean_action: needs train.mean_action_every > 0 (no episode of "
-                        "the mean action would ever reach the multiplier)");
-    run_episodes /= static_cast<double>(every);  // the multiplier sees one episode in `every`
+      throw ConfigError("algo.multiplier_episodes=" + episodes + ": needs train.mean_action_every > 0 (no episode "
+                        "of the mean action would ever reach the multiplier)");
+    // mean_action: the multiplier sees one episode in `every`.
+    if (m.episodes == MultiplierConfig::Episodes::mean_action) run_episodes /= static_cast<double>(every);
   }
   // 1e-9: a fraction such as 0.1 of 250 episodes is 25, not 26 after rounding.
   const auto episodes_of = [&](const char* fraction_key) {
@@ -164,11 +170,25 @@ double CostMultiplier::current_budget() const {
   return cfg_.budget_start + (cfg_.budget - cfg_.budget_start) * progress;
 }
 
+namespace {
+void push_windowed(std::deque<double>& window, double cost, int size) {
+  window.push_back(cost);
+  while (static_cast<int>(window.size()) > size) window.pop_front();
+}
+double mean_of(const std::deque<double>& window) {
+  double s = 0.0;
+  for (double c : window) s += c;
+  return s / static_cast<double>(window.size());
+}
+}  // namespace
+
 void CostMultiplier::on_episode_end(double episode_cost, bool mean_action) {
-  if (cfg_.mean_action_only && !mean_action) return;
-  recent_.push_back(episode_cost);
-  while (static_cast<int>(recent_.size()) > cfg_.window) recent_.pop_front();
-  const double jc = cost_bound();
+  if (cfg_.episodes == MultiplierConfig::Episodes::mean_action && !mean_action) return;
+  const bool larger = cfg_.episodes == MultiplierConfig::Episodes::larger;
+  push_windowed(larger && mean_action ? recent_mean_action_ : recent_, episode_cost, cfg_.window);
+  double jc = recent_.empty() ? mean_of(recent_mean_action_) : cost_bound();
+  // The policy the evaluations measure costs more than the sampled one: hold that one to the budget.
+  if (larger && !recent_mean_action_.empty() && !recent_.empty()) jc = std::max(jc, mean_of(recent_mean_action_));
   const double budget = current_budget();
   ++episodes_;
   if (episodes_ <= cfg_.warmup_episodes) return;
@@ -207,25 +227,40 @@ void CostMultiplier::save(std::ostream& out) const {
   write_pod(out, n);
   for (double c : recent_) write_pod(out, c);
   write_pod(out, episodes_);
+  // Only runs that use it carry the second window, so every checkpoint written before it still loads.
+  if (cfg_.episodes == MultiplierConfig::Episodes::larger) {
+    write_pod(out, static_cast<int64_t>(recent_mean_action_.size()));
+    for (double c : recent_mean_action_) write_pod(out, c);
+  }
 }
 
-void CostMultiplier::load(std::istream& in) {
-  double value, integral, previous;
+namespace {
+std::deque<double> read_window(std::istream& in) {
   int64_t n;
-  read_pod(in, value);
-  read_pod(in, integral);
-  read_pod(in, previous);
   read_pod(in, n);
   if (n < 0 || n > 10000000) throw std::runtime_error("checkpoint: corrupt multiplier window");
-  std::deque<double> recent;
+  std::deque<double> window;
   for (int64_t i = 0; i < n; ++i) {
     double c;
     read_pod(in, c);
-    recent.push_back(c);
+    window.push_back(c);
   }
+  return window;
+}
+}  // namespace
+
+void CostMultiplier::load(std::istream& in) {
+  double value, integral, previous;
+  read_pod(in, value);
+  read_pod(in, integral);
+  read_pod(in, previous);
+  std::deque<double> recent = read_window(in);
   int64_t episodes;
   read_pod(in, episodes);
   if (episodes < 0) throw std::runtime_error("checkpoint: corrupt multiplier episode count");
+  std::deque<double> recent_mean_action;
+  if (cfg_.episodes == MultiplierConfig::Episodes::larger) recent_mean_action = read_window(in);
+  recent_mean_action_ = std::move(recent_mean_action);
   episodes_ = episodes;
   value_ = value;
   integral_ = integral;

@@ -6,7 +6,8 @@
 // steps, so that one learning rate finds multipliers of 0.01 and of 10 alike (the right scale depends on
 // how large the cost critic is next to the reward critic); and Jc the mean cost of the last `window` training episodes
 // of the learning policy (warm-up episodes of random actions are not reported), or of its mean-action
-// episodes only (algo.multiplier_episodes=mean_action with train.mean_action_every); with
+// episodes only (algo.multiplier_episodes=mean_action with train.mean_action_every), or the larger of
+// the mean-action and the sampled episodes' windows (algo.multiplier_episodes=larger); with
 // algo.cost_confidence = k > 0, Jc is that mean plus k standard errors of it (an upper confidence bound).
 // The budget is annealed (by default from 4 budgets over the first 20% of the run): it starts at
 // `budget_start` and falls linearly to `budget` over the first `anneal_episodes` reported episodes, so
@@ -37,7 +38,9 @@ struct MultiplierConfig {
   double confidence;      // Jc is the window's mean plus this many standard errors of it
   double error_clip;      // plain and PID: |error| <= error_clip (0: unclipped)
   int64_t warmup_episodes;  // the multiplier keeps its initial value for this many reported episodes
-  bool mean_action_only;    // learn only from episodes of the mean action (the others are ignored)
+  // Which training episodes make Jc: all of them; only those of the mean action (the others are ignored);
+  // or the larger of the two windows' means, each over its own episodes.
+  enum class Episodes { all, mean_action, larger } episodes;
 };
 
 // Declares `<prefix>_init`, `<prefix>_lr`, ... under algo.* (prefix "lambda" or "beta").
@@ -63,7 +66,7 @@ class CostMultiplier {
   // recent_cost() plus cfg.confidence standard errors of it: the Jc the multiplier acts on.
   double cost_bound() const;
   double current_budget() const;  // the budget in force now (annealed, then cfg.budget)
-  // mean_action: the episode took the policy's mean action (with cfg.mean_action_only, only those count).
+  // mean_action: the episode took the policy's mean action (cfg.episodes says how it counts).
   void on_episode_end(double episode_cost, bool mean_action = false);
   // recent_episode_cost and budget (the value itself its owner reports under its own name).
   void write_metrics(MetricsRow& row) const;
@@ -75,6 +78,7 @@ class CostMultiplier {
   MultiplierConfig cfg_;
   double value_, integral_ = 0.0, previous_cost_ = 0.0;
   std::deque<double> recent_;
+  std::deque<double> recent_mean_action_;  // Episodes::larger: the mean-action episodes' own window
   int64_t episodes_ = 0;  // reported so far
 };
 

@@ -219,7 +219,7 @@ TEST(CostMultiplier, MeanActionEpisodesAloneDriveItWhenAsked) {
   EXPECT_THROW(multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000)), ConfigError);
   cfg.set("train.mean_action_every", int64_t{4});
   MultiplierConfig c = multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000));
-  EXPECT_TRUE(c.mean_action_only);
+  EXPECT_EQ(c.episodes, MultiplierConfig::Episodes::mean_action);
   EXPECT_EQ(c.anneal_episodes, 10);         // 20% of the 50 mean-action episodes of 200 in the run
   EXPECT_NEAR(c.ki, 5.0 / 50.0, 1e-12);     // the integral can still rise by 5 over the run
   c.window = 1;
@@ -233,6 +233,43 @@ TEST(CostMultiplier, MeanActionEpisodesAloneDriveItWhenAsked) {
   CostMultiplier all(multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000)));
   for (int k = 0; k < 20; ++k) all.on_episode_end(800.0, false);
   EXPECT_GT(all.value(), 0.0);
+}
+
+// algo.multiplier_episodes=larger: the larger of the two windows' means drives it, every episode counts
+// for the schedules, and the mean-action window survives a checkpoint.
+TEST(CostMultiplier, LargerOfTheMeanActionAndSampledWindowsDrivesIt) {
+  Config cfg = defaults_of(run_schema("safesac", "pendulum"));
+  cfg.set("train.total_steps", int64_t{200000});
+  cfg.set("algo.multiplier_episodes", std::string("larger"));
+  EXPECT_THROW(multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000)), ConfigError);
+  cfg.set("train.mean_action_every", int64_t{4});
+  MultiplierConfig c = multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000));
+  EXPECT_EQ(c.episodes, MultiplierConfig::Episodes::larger);
+  EXPECT_EQ(c.anneal_episodes, 40);  // 20% of all 200 episodes
+  c.budget_start = c.budget;
+  c.window = 3;
+  c.form = MultiplierConfig::Form::plain;
+  c.lr = 0.1;
+  c.error_clip = 0.0;
+  CostMultiplier m(c);
+  for (int k = 0; k < 3; ++k) m.on_episode_end(10.0, false);  // sampled: under the budget
+  EXPECT_EQ(m.value(), 0.0);
+  m.on_episode_end(55.0, true);  // the mean action: 30 over, so Jc = 55
+  EXPECT_NEAR(m.value(), 0.1 * (55.0 - 25.0) / 25.0, 1e-12);
+  EXPECT_NEAR(m.recent_cost(), 10.0, 1e-12);  // the sampled window is reported as before
+  std::stringstream ckpt;
+  m.save(ckpt);
+  CostMultiplier resumed(c);
+  resumed.load(ckpt);
+  m.on_episode_end(10.0, false);  // still the mean-action window's 55
+  resumed.on_episode_end(10.0, false);
+  EXPECT_NEAR(m.value(), 2 * 0.1 * (55.0 - 25.0) / 25.0, 1e-12);
+  EXPECT_EQ(resumed.value(), m.value());
+  // A sampled window costlier than the mean action's drives it as in "all".
+  CostMultiplier sampled_worse(c);
+  sampled_worse.on_episode_end(5.0, true);
+  sampled_worse.on_episode_end(40.0, false);
+  EXPECT_NEAR(sampled_worse.value(), 0.1 * (40.0 - 25.0) / 25.0, 1e-12);
 }
 
 TEST(CostMultiplier, DefaultPidLetsGoAsSoonAsTheCostFalls) {
