@@ -147,12 +147,19 @@ CostMultiplier::CostMultiplier(const MultiplierConfig& cfg) : cfg_(cfg), value_(
   }
 }
 
-double CostMultiplier::recent_cost() const {
-  if (recent_.empty()) return NAN;
-  double s = 0.0;
-  for (double c : recent_) s += c;
-  return s / static_cast<double>(recent_.size());
+namespace {
+void push_windowed(std::deque<double>& window, double cost, int size) {
+  window.push_back(cost);
+  while (static_cast<int>(window.size()) > size) window.pop_front();
 }
+double mean_of(const std::deque<double>& window) {
+  double s = 0.0;
+  for (double c : window) s += c;
+  return s / static_cast<double>(window.size());
+}
+}  // namespace
+
+double CostMultiplier::recent_cost() const { return recent_.empty() ? NAN : mean_of(recent_); }
 
 double CostMultiplier::cost_bound() const {
   const double mean = recent_cost();
@@ -169,18 +176,6 @@ double CostMultiplier::current_budget() const {
   const double progress = static_cast<double>(episodes_) / cfg_.anneal_episodes;
   return cfg_.budget_start + (cfg_.budget - cfg_.budget_start) * progress;
 }
-
-namespace {
-void push_windowed(std::deque<double>& window, double cost, int size) {
-  window.push_back(cost);
-  while (static_cast<int>(window.size()) > size) window.pop_front();
-}
-double mean_of(const std::deque<double>& window) {
-  double s = 0.0;
-  for (double c : window) s += c;
-  return s / static_cast<double>(window.size());
-}
-}  // namespace
 
 void CostMultiplier::on_episode_end(double episode_cost, bool mean_action) {
   if (cfg_.episodes == MultiplierConfig::Episodes::mean_action && !mean_action) return;
