@@ -14,13 +14,15 @@ from test_runs import Interrupting
 
 def test_sac_learns_gymnasiums_pendulum(tmp_path):
     """SAC (the pendulum_fast settings) on Gymnasium's Pendulum-v1: the evaluation return rises from
-    the untrained policy's (about -1200) to a swing-up. Measured at seed 0: see docs/performance.md."""
-    keys = {"experiment": "pendulum_fast", "seed": 0, "train.total_steps": 6000, "train.eval_every": 1000,
+    the untrained policy's (about -1200) to a swing-up. 10k steps: at 6k the policy of seed 0 is still
+    unsettled on an AVX2 machine (evaluations -102, -552, -794 at 4-6k); at 10k seeds 0-2 end at -99, -142,
+    -225 there (session 11)."""
+    keys = {"experiment": "pendulum_fast", "seed": 0, "train.total_steps": 10000, "train.eval_every": 1000,
             "train.eval_episodes": 5}
     summary = safesac.train(algo="sac", env=gymnasium.make("Pendulum-v1"), overrides=keys, out=tmp_path / "run")
     with open(tmp_path / "run" / "metrics.jsonl") as f:
         returns = [json.loads(line)["eval/return"] for line in f]
-    assert len(returns) == 6
+    assert len(returns) == 10
     assert returns[0] < -900, returns  # untrained (1000 steps, no swing-up yet)
     assert summary["eval_return"] > -400, returns
     assert summary["eval_return"] > returns[0] + 500, returns

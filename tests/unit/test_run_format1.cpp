@@ -1,6 +1,7 @@
 // A run directory written before run.json existed (format 1): tests/data/run-format1 was written by
 // the safesac binary of main at dca6d86 (SafeSAC, pendulum_safe, seed 4, 4-unit networks, 400 steps,
 // checkpoints every 200). Everything that reads run directories either loads it or says why not.
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -60,7 +61,10 @@ TEST(RunFormat1, EvalOfItsCheckpointRepeatsItsLastEvaluation) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto eval = read_json(dir / "eval.json");
   const auto summary = read_json(dir / "summary.json");
-  EXPECT_EQ(eval["return_mean"].get<double>(), summary["eval_return"].get<double>());
+  // The same policy on the same start states; the recording's CPU (AVX-512) and another one's -march=native
+  // (AVX2: other vector widths, other summation order) agree to about 1e-9 relative, not to the bit.
+  const double recorded = summary["eval_return"].get<double>();
+  EXPECT_NEAR(eval["return_mean"].get<double>(), recorded, 1e-6 * std::abs(recorded));
   EXPECT_EQ(eval["cost_mean"].get<double>(), summary["eval_cost"].get<double>());
 }
 
