@@ -1,5 +1,6 @@
 #include "algos/safesac.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <istream>
 #include <ostream>
@@ -44,6 +45,15 @@ void add_safesac_keys(Schema& s) {
   s.boolean("algo.normalize_actor_loss", false,
             "divide the actor loss by (1 + beta), as SAC-Lag does with lambda, so a large beta cannot blow up its scale");
   add_scale_free_keys(s);
+  // Why a hinge (docs/results.md, session 12): with the safety term on every state, a multiplier large
+  // enough to keep the risky states inside the bound also pulls every safe state toward standing still,
+  // and standing still becomes the actor's best reply everywhere (the freeze). On the hinge, a state
+  // whose predicted discounted cost is within what the budget allows gets no safety pull at all.
+  s.real("algo.safety_hinge", 0.0, 0.0, 1e6,
+         "k > 0: the safety term acts only on actions whose min Qs is below -k times the budget in Q units "
+         "(the per-step share of the budget in force, -kappa d / T, summed over the safety horizon "
+         "(1 - gamma_s^T) / (1 - gamma_s)); 0: on every action");
+  s.legacy("algo.safety_hinge", 0.0);  // runs before session 12: every action
   add_multiplier_keys(s, "beta", 0.0, 0.02);
 }
 
@@ -83,6 +93,7 @@ SafeSacConfig safesac_config_from(const Config& cfg, const EnvSpec& spec) {
   c.beta = cfg.get_real("algo.beta");
   c.normalize_actor_loss = cfg.get_bool("algo.normalize_actor_loss");
   c.scale_free = scale_free_config_from(cfg);
+  c.safety_hinge = cfg.get_real("algo.safety_hinge");
   c.beta_multiplier = multiplier_config_from(cfg, "beta", spec);
   return c;
 }
@@ -93,7 +104,8 @@ SafeSac::SafeSac(const SafeSacConfig& cfg, const EnvSpec& spec, uint64_t seed)
       diagnostics_rng_(derive_seed(seed, 7)),
       safety_critic_(spec.obs_dim, spec.act_dim, cfg.safety_critic, cfg.sac.batch_size, Pessimism::min, rng_),
       beta_multiplier_(cfg.beta_multiplier),
-      pulls_(cfg.scale_free) {
+      pulls_(cfg.scale_free),
+      episode_steps_(std::max(1, spec.max_episode_steps)) {
   safety_critic_.share_workspaces(critic_);  // their calls never interleave: one set of activation buffers
   if (cfg.safety_model == SafeSacConfig::SafetyModel::classifier)
     classifier_ = std::make_unique<SafetyClassifier>(spec.obs_dim, spec.act_dim, cfg.classifier,
@@ -166,8 +178,27 @@ void SafeSac::add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob
     pulls_.observe(reward_pull_, safety_pull);
     weight *= pulls_.factor();
   }
+  if (scfg_.safety_hinge > 0) {
+    const float threshold = static_cast<float>(hinge_threshold());
+    int active = 0;
+    for (Eigen::Index j = 0; j < qs_pi_.cols(); ++j) {
+      if (qs_pi_(0, j) < threshold) ++active;
+      else grad_qs_action_.col(j).setZero();
+    }
+    hinge_active_.add(static_cast<double>(active) / static_cast<double>(qs_pi_.cols()));
+  }
   grad_action -= static_cast<float>(weight / cfg_.batch_size) * grad_qs_action_;
   if (scfg_.normalize_actor_loss) scale_actor_loss(grad_action, grad_log_prob, static_cast<float>(1.0 / (1.0 + b)));
+}
+
+double SafeSac::hinge_threshold() const {
+  // log P per unit of cost: -kappa for exp_cost; the classifier's log P(safe) of a step that is unsafe
+  // with probability p is about -p, and the worlds' cost is the 0/1 indicator of an unsafe step.
+  const double per_cost = scfg_.safety_model == SafeSacConfig::SafetyModel::exp_cost ? scfg_.kappa : 1.0;
+  const double per_step = per_cost * beta_multiplier_.current_budget() / episode_steps_;
+  const double gs = scfg_.safety_discount;
+  const double horizon = gs < 1.0 ? (1.0 - std::pow(gs, episode_steps_)) / (1.0 - gs) : episode_steps_;
+  return -scfg_.safety_hinge * per_step * horizon;
 }
 
 void SafeSac::on_episode_end(double, double episode_cost, bool mean_action) {
@@ -185,6 +216,11 @@ void SafeSac::write_metrics(MetricsRow& row, const ReplayBuffer& replay) {
     safety_pull_mean_.reset();
   }
   beta_multiplier_.write_metrics(row);
+  if (scfg_.safety_hinge > 0) {
+    row.set("actor/hinge_threshold", hinge_threshold());
+    row.set("actor/hinge_active", hinge_active_.mean());
+    hinge_active_.reset();
+  }
   row.set("loss/safety_critic", safety_critic_.epoch.loss.mean());
   row.set("safety_critic/mean", safety_critic_.epoch.mean.mean());
   row.set("classifier/mean_p_safe", mean_p_safe_.mean());
@@ -227,12 +263,14 @@ void SafeSac::save_epoch_state(std::ostream& out) const {
   Sac::save_epoch_state(out);
   write_pods(out, classifier_loss_, mean_p_safe_, safety_critic_.epoch.loss, safety_critic_.epoch.mean);
   if (scfg_.scale_free.enabled) write_pods(out, reward_pull_mean_, safety_pull_mean_);
+  if (scfg_.safety_hinge > 0) write_pods(out, hinge_active_);
 }
 
 void SafeSac::load_epoch_state(std::istream& in) {
   Sac::load_epoch_state(in);
   read_pods(in, classifier_loss_, mean_p_safe_, safety_critic_.epoch.loss, safety_critic_.epoch.mean);
   if (scfg_.scale_free.enabled) read_pods(in, reward_pull_mean_, safety_pull_mean_);
+  if (scfg_.safety_hinge > 0) read_pods(in, hinge_active_);
 }
 
 }  // namespace ss

@@ -31,6 +31,7 @@ struct SafeSacConfig {
   double beta;                // fixed mode
   bool normalize_actor_loss;  // actor loss / (1 + beta)
   ScaleFreeConfig scale_free;  // beta multiplies dQs/da rescaled to the reward critic's pull
+  double safety_hinge;         // > 0: the safety term acts only below this many budgets in Q units
   MultiplierConfig beta_multiplier;
 };
 
@@ -56,8 +57,12 @@ class SafeSac final : public Sac {
   void update_classifier(const ReplayBuffer& replay);
   // ys = log clip(P(S | x, a), p_min, 1) + gamma_s (1 - terminated) min_j Qs_targ_j(x', a').
   void update_safety_critics(const ReplayBuffer& replay);
-  // Adds -beta * s * d min_j Qs_j(x, a) / da to the actor's gradient (s: the pull ratio, or 1).
+  // Adds -beta * s * d min_j Qs_j(x, a) / da to the actor's gradient (s: the pull ratio, or 1); with
+  // algo.safety_hinge only for the actions whose min Qs is below hinge_threshold() (the gradient of
+  // beta * s * max(0, threshold - min Qs)).
   void add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob) override;
+  // -safety_hinge times the budget in force, per step and in log P units, summed over gamma_s's horizon.
+  double hinge_threshold() const;
 
   SafeSacConfig scfg_;
   Rng diagnostics_rng_;  // held-out sampling for metrics, kept apart so it never alters training
@@ -68,6 +73,8 @@ class SafeSac final : public Sac {
   nn::Matrix log_p_, target_qs_, ys_, qs_pi_, grad_qs_action_;
   MeanAccumulator classifier_loss_, mean_p_safe_;
   MeanAccumulator reward_pull_mean_, safety_pull_mean_;  // with scale_free only
+  MeanAccumulator hinge_active_;  // with safety_hinge only: the share of the batch the safety term acts on
+  int episode_steps_;             // T of the budget's per-step share
   int64_t skipped_safety_updates_ = 0;
 };
 
