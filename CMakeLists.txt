@@ -13,12 +13,13 @@ option(SAFESAC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(SAFESAC_BUILD_TESTS "Build the test suite" ON)
 option(SAFESAC_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 option(SAFESAC_PYTHON "Build the Python extension module safesac._core (pip install . sets it)" OFF)
-if(SAFESAC_PYTHON)
-  # The layers' static libraries go into a shared module. Without semantic interposition GCC inlines
-  # as in the non-PIC build of the command line, so both compute the same numbers.
-  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-  add_compile_options(-fno-semantic-interposition)
-endif()
+# Position-independent code always, so that the layers' static libraries can go into the Python
+# module as they are: `make python` builds the module in the same build directory as the command line
+# and the tests instead of compiling every layer a second time. Without semantic interposition GCC
+# inlines as in a non-PIC build, so the command line and the module compute the same numbers
+# (python/tests/test_runs.py compares their agent.bin byte for byte).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(NOT SAFESAC_PORTABLE)

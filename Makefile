@@ -21,16 +21,18 @@ build: $(BUILD_DIR)/CMakeCache.txt
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
 # The package into $(VENV): its requirements once (again when the file changes), then the extension
-# module, compiled incrementally in $(BUILD_DIR)/python.
+# module, built in $(BUILD_DIR) itself: pip reconfigures that build with the module on (and the tests
+# and benchmarks kept on) and compiles only the module, linking the layers `make build` compiled.
 $(VENV)/requirements.txt: python/requirements.txt
 	@scripts/install-deps
 	$(PYTHON) -m venv --clear $(VENV)
 	$(VENV)/bin/pip install -q --no-deps -r python/requirements.txt
 	cp python/requirements.txt $@
 
-python: $(VENV)/requirements.txt
+python: $(VENV)/requirements.txt build
 	CMAKE_GENERATOR="Unix Makefiles" CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(VENV)/bin/pip install -q \
-	  --no-build-isolation --no-deps --config-settings=build-dir=$(BUILD_DIR)/python .
+	  --no-build-isolation --no-deps --config-settings=build-dir=$(BUILD_DIR) \
+	  --config-settings=cmake.define.SAFESAC_BUILD_TESTS=ON --config-settings=cmake.define.SAFESAC_BUILD_BENCH=ON .
 
 # ctest (without the long runs), then the Python tests; both run, either failing fails.
 test: build python
