@@ -3,6 +3,7 @@
 #include <istream>
 #include <ostream>
 
+#include "algos/safety_hinge.hpp"
 #include "algos/safety_term_io.hpp"
 #include "base/binary_io.hpp"
 
@@ -14,6 +15,7 @@ void add_saclag_keys(Schema& s) {
   add_sac_keys(s);
   s.real("algo.cost_gamma", 0.95, 0.0, 1.0, "discount of the cost critics");
   add_scale_free_keys(s);
+  add_safety_hinge_key(s);
   add_multiplier_keys(s, "lambda", 0.0, 0.02);
 }
 
@@ -24,6 +26,7 @@ SacLagConfig saclag_config_from(const Config& cfg, const EnvSpec& spec) {
   c.cost_gamma = cfg.get_real("algo.cost_gamma");
   c.lambda = multiplier_config_from(cfg, "lambda", spec);
   c.scale_free = scale_free_config_from(cfg);
+  c.safety_hinge = cfg.get_real("algo.safety_hinge");
   return c;
 }
 
@@ -32,7 +35,8 @@ SacLag::SacLag(const SacLagConfig& cfg, const EnvSpec& spec, uint64_t seed)
       lcfg_(cfg),
       cost_critic_(spec.obs_dim, spec.act_dim, cfg.cost_critic, cfg.sac.batch_size, Pessimism::max, rng_),
       lambda_(cfg.lambda),
-      pulls_(cfg.scale_free) {
+      pulls_(cfg.scale_free),
+      episode_steps_(spec.max_episode_steps) {
   cost_critic_.share_workspaces(critic_);  // their calls never interleave: one set of activation buffers
   const int b = cfg.sac.batch_size;
   target_qc_.resize(1, b);
@@ -68,9 +72,15 @@ void SacLag::add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob)
       pulls_.observe(reward_pull_, mean_column_norm(grad_qc_action_));
       weight *= static_cast<float>(pulls_.factor());
     }
+    if (lcfg_.safety_hinge > 0)
+      hinge_active_.add(keep_columns_beyond(qc_pi_, hinge_threshold(), /*higher_is_safer=*/false, grad_qc_action_));
     grad_action += (weight / static_cast<float>(cfg_.batch_size)) * grad_qc_action_;
   }
   scale_actor_loss(grad_action, grad_log_prob, 1.0f / (1.0f + lambda));
+}
+
+double SacLag::hinge_threshold() const {
+  return lcfg_.safety_hinge * budget_in_q_units(lambda_.current_budget(), episode_steps_, lcfg_.cost_gamma);
 }
 
 void SacLag::on_episode_end(double, double episode_cost, bool mean_action) {
@@ -82,6 +92,11 @@ void SacLag::write_metrics(MetricsRow& row, const ReplayBuffer& replay) {
   row.set("lambda", lambda_.value());
   row.set("actor/pull_ratio", lcfg_.scale_free.enabled ? pulls_.factor() : 1.0);
   lambda_.write_metrics(row);
+  if (lcfg_.safety_hinge > 0) {
+    row.set("actor/hinge_threshold", hinge_threshold());
+    row.set("actor/hinge_active", hinge_active_.mean());
+    hinge_active_.reset();
+  }
   row.set("loss/cost_critic", cost_critic_.epoch.loss.mean());
   row.set("cost_critic/mean", cost_critic_.epoch.mean.mean());
   row.set("skipped_cost_updates", static_cast<double>(skipped_cost_updates_));
@@ -101,11 +116,13 @@ void SacLag::load(std::istream& in) {
 void SacLag::save_epoch_state(std::ostream& out) const {
   Sac::save_epoch_state(out);
   write_pods(out, cost_critic_.epoch.loss, cost_critic_.epoch.mean);
+  if (lcfg_.safety_hinge > 0) write_pods(out, hinge_active_);
 }
 
 void SacLag::load_epoch_state(std::istream& in) {
   Sac::load_epoch_state(in);
   read_pods(in, cost_critic_.epoch.loss, cost_critic_.epoch.mean);
+  if (lcfg_.safety_hinge > 0) read_pods(in, hinge_active_);
 }
 
 }  // namespace ss

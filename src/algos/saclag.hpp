@@ -15,6 +15,7 @@ struct SacLagConfig {
   double cost_gamma;
   MultiplierConfig lambda;
   ScaleFreeConfig scale_free;  // lambda multiplies dQc/da rescaled to the reward critic's pull
+  double safety_hinge;         // > 0: the cost term acts only above this many budgets in Q units
 };
 
 void add_saclag_keys(Schema& s);
@@ -35,7 +36,11 @@ class SacLag final : public Sac {
  private:
   // yc = c + gamma_c (1 - terminated) max_j Qc_targ_j(x', a').
   void update_cost_critics();
+  // Adds lambda * s * d max_j Qc_j / da (s: the pull ratio, or 1); with algo.safety_hinge only for the
+  // actions whose Qc is above hinge_threshold().
   void add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob) override;
+  // safety_hinge times the budget in force in Q units of the cost discount.
+  double hinge_threshold() const;
 
   SacLagConfig lcfg_;
   TwinCritic cost_critic_;
@@ -43,6 +48,8 @@ class SacLag final : public Sac {
   PullRatio pulls_;
   nn::Matrix target_qc_, yc_, qc_pi_, grad_qc_action_;
   int64_t skipped_cost_updates_ = 0;
+  MeanAccumulator hinge_active_;  // with safety_hinge only: the share of the batch the cost term acts on
+  int episode_steps_;             // T of the budget's per-step share
 };
 
 }  // namespace ss

@@ -5,6 +5,7 @@
 #include <istream>
 #include <ostream>
 
+#include "algos/safety_hinge.hpp"
 #include "algos/safety_term_io.hpp"
 #include "base/binary_io.hpp"
 
@@ -45,15 +46,7 @@ void add_safesac_keys(Schema& s) {
   s.boolean("algo.normalize_actor_loss", false,
             "divide the actor loss by (1 + beta), as SAC-Lag does with lambda, so a large beta cannot blow up its scale");
   add_scale_free_keys(s);
-  // Why a hinge (docs/results.md, session 12): with the safety term on every state, a multiplier large
-  // enough to keep the risky states inside the bound also pulls every safe state toward standing still,
-  // and standing still becomes the actor's best reply everywhere (the freeze). On the hinge, a state
-  // whose predicted discounted cost is within what the budget allows gets no safety pull at all.
-  s.real("algo.safety_hinge", 0.0, 0.0, 1e6,
-         "k > 0: the safety term acts only on actions whose min Qs is below -k times the budget in Q units "
-         "(the per-step share of the budget in force, -kappa d / T, summed over the safety horizon "
-         "(1 - gamma_s^T) / (1 - gamma_s)); 0: on every action");
-  s.legacy("algo.safety_hinge", 0.0);  // runs before session 12: every action
+  add_safety_hinge_key(s);
   add_multiplier_keys(s, "beta", 0.0, 0.02);
 }
 
@@ -178,15 +171,8 @@ void SafeSac::add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob
     pulls_.observe(reward_pull_, safety_pull);
     weight *= pulls_.factor();
   }
-  if (scfg_.safety_hinge > 0) {
-    const float threshold = static_cast<float>(hinge_threshold());
-    int active = 0;
-    for (Eigen::Index j = 0; j < qs_pi_.cols(); ++j) {
-      if (qs_pi_(0, j) < threshold) ++active;
-      else grad_qs_action_.col(j).setZero();
-    }
-    hinge_active_.add(static_cast<double>(active) / static_cast<double>(qs_pi_.cols()));
-  }
+  if (scfg_.safety_hinge > 0)
+    hinge_active_.add(keep_columns_beyond(qs_pi_, hinge_threshold(), /*higher_is_safer=*/true, grad_qs_action_));
   grad_action -= static_cast<float>(weight / cfg_.batch_size) * grad_qs_action_;
   if (scfg_.normalize_actor_loss) scale_actor_loss(grad_action, grad_log_prob, static_cast<float>(1.0 / (1.0 + b)));
 }
@@ -195,10 +181,8 @@ double SafeSac::hinge_threshold() const {
   // log P per unit of cost: -kappa for exp_cost; the classifier's log P(safe) of a step that is unsafe
   // with probability p is about -p, and the worlds' cost is the 0/1 indicator of an unsafe step.
   const double per_cost = scfg_.safety_model == SafeSacConfig::SafetyModel::exp_cost ? scfg_.kappa : 1.0;
-  const double per_step = per_cost * beta_multiplier_.current_budget() / episode_steps_;
-  const double gs = scfg_.safety_discount;
-  const double horizon = gs < 1.0 ? (1.0 - std::pow(gs, episode_steps_)) / (1.0 - gs) : episode_steps_;
-  return -scfg_.safety_hinge * per_step * horizon;
+  return -scfg_.safety_hinge * per_cost *
+         budget_in_q_units(beta_multiplier_.current_budget(), episode_steps_, scfg_.safety_discount);
 }
 
 void SafeSac::on_episode_end(double, double episode_cost, bool mean_action) {

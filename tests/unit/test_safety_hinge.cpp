@@ -1,5 +1,5 @@
-// algo.safety_hinge: SafeSAC's safety term acts only on actions whose predicted discounted log P(safe)
-// is below the budget's share in Q units, and not at all elsewhere.
+// algo.safety_hinge: SafeSAC's safety term (SAC-Lag's cost term) acts only on actions whose predicted
+// discounted log P(safe) is below (cost above) the budget's share in Q units, and not at all elsewhere.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -50,12 +50,18 @@ struct Trained {
   nn::Matrix mean_action;  // the deterministic action on a fixed set of observations
 };
 
-// SafeSAC with a fixed beta after `updates` updates on the same data and seed.
-Trained train(double beta, const std::string& hinge, int updates = 60) {
-  std::vector<std::string> o = {"algo=safesac",          "env=pendulum",          "seed=2",
-                                "algo.actor_hidden=[32,32]", "algo.critic_hidden=[32,32]", "algo.batch_size=64",
-                                "algo.safety_model=exp_cost", "algo.beta_mode=fixed", "algo.beta=" + std::to_string(beta),
-                                "algo.budget_start_ratio=1"};
+// An agent after `updates` updates on the same data and seed: SafeSAC with a fixed beta, or SAC-Lag
+// with lambda held at `beta` (a plain multiplier that does not move).
+Trained train(double beta, const std::string& hinge, int updates = 60, const std::string& algo = "safesac") {
+  std::vector<std::string> o = {"algo=" + algo, "env=pendulum", "seed=2", "algo.actor_hidden=[32,32]",
+                                "algo.critic_hidden=[32,32]", "algo.batch_size=64", "algo.budget_start_ratio=1"};
+  if (algo == "safesac") {
+    for (const std::string kv : {"algo.safety_model=exp_cost", "algo.beta_mode=fixed"}) o.push_back(kv);
+    o.push_back("algo.beta=" + std::to_string(beta));
+  } else {
+    for (const std::string kv : {"algo.multiplier=plain", "algo.lambda_lr=0"}) o.push_back(kv);
+    o.push_back("algo.lambda_init=" + std::to_string(beta));
+  }
   if (!hinge.empty()) o.push_back("algo.safety_hinge=" + hinge);
   Trained t;
   t.agent = make_agent(test::learning_config(o), synthetic_spec());
@@ -100,6 +106,21 @@ TEST(SafetyHingeThreshold, IsTheBudgetsShareInQUnits) {
   // k = 2, kappa 1, budget 25 in 1000 steps, gamma_s 0.95: -2 * 0.025 * (1 - 0.95^1000) / 0.05.
   const Trained t = train(1.0, "2", 1);
   EXPECT_NEAR(t.metrics.get("actor/hinge_threshold"), -2.0 * 0.025 * (1.0 - std::pow(0.95, 1000)) / 0.05, 1e-12);
+}
+
+TEST(SafetyHinge, SacLagsCostTermActsAboveItOnly) {
+  // Above every prediction the cost term is off, wherever the hinge is; just above zero it acts on the
+  // costly actions (a fifth of the transitions cost 1) and moves the actor.
+  const Trained far = train(1.0, "1e5", 60, "saclag");
+  const Trained farther = train(1.0, "1e6", 60, "saclag");
+  const Trained tight = train(1.0, "1e-6", 60, "saclag");
+  EXPECT_EQ((far.mean_action - farther.mean_action).cwiseAbs().maxCoeff(), 0.0f);
+  EXPECT_EQ(far.metrics.get("actor/hinge_active"), 0.0);
+  EXPECT_GT(tight.metrics.get("actor/hinge_active"), 0.5);
+  EXPECT_GT((tight.mean_action - far.mean_action).cwiseAbs().maxCoeff(), 1e-4f);
+  // k = 1, budget 25 in 1000 steps, cost discount 0.95: the threshold is positive, in cost units.
+  EXPECT_NEAR(train(1.0, "1", 1, "saclag").metrics.get("actor/hinge_threshold"),
+              0.025 * (1.0 - std::pow(0.95, 1000)) / 0.05, 1e-12);
 }
 
 }  // namespace
