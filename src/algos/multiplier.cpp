@@ -18,6 +18,14 @@ void add_pid_keys(Schema& s, double kp, double ki) {
   s.real("algo.pid_kp", kp, 0.0, 1e6, "PID form: proportional gain");
   s.real("algo.pid_ki", ki, 0.0, 1e6, "PID form: integral gain (per update of the multiplier)");
   s.real("algo.pid_kd", 0.0, 0.0, 1e6, "PID form: derivative gain (on cost increase, relative to the budget)");
+  // Why (docs/results.md, session 12): while the task is being learned the cost starts many budgets over
+  // and falls for tens of episodes, and an integral that rises on every one of them holds the
+  // multiplier near 1 for the rest of the run, where standing still is the actor's best reply.
+  s.boolean("algo.pid_anti_windup", false,
+            "PID form: conditional integration, the integral does not rise while the recent cost is over the budget "
+            "but falling, nor fall while it is under the budget but rising (the policy is already answering the "
+            "multiplier it has)");
+  s.legacy("algo.pid_anti_windup", false);  // runs before session 12: integrate every episode
 }
 
 double budget_from(const Config& cfg, double env_budget) {
@@ -100,6 +108,7 @@ MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p,
   m.kp = cfg.get_real("algo.pid_kp");
   m.ki = cfg.get_real("algo.pid_ki");
   m.kd = cfg.get_real("algo.pid_kd");
+  m.anti_windup = cfg.get_bool("algo.pid_anti_windup");
   m.budget = budget_from(cfg, spec.budget);
   // The fractions of the run below become episodes of spec.max_episode_steps.
   const int64_t planned = cfg.get_int("train.schedule_steps");
@@ -201,7 +210,9 @@ void CostMultiplier::on_episode_end(double episode_cost, bool mean_action) {
     integral_ = std::clamp(integral_ + cfg_.lr * log_ratio, std::log(kLogFormFloor), hi);
     value_ = std::exp(integral_);  // in [1e-6, max]: the clamp below leaves it alone
   } else {
-    integral_ = std::max(0.0, integral_ + cfg_.ki * error);
+    // The first reported episode has no earlier cost to compare with (previous_cost_ is 0 then).
+    const bool moving_toward_budget = episodes_ > 1 && (error > 0 ? jc < previous_cost_ : jc > previous_cost_);
+    if (!(cfg_.anti_windup && moving_toward_budget)) integral_ = std::max(0.0, integral_ + cfg_.ki * error);
     const double derivative = std::max(0.0, jc - previous_cost_) / std::max(budget, 1.0);
     value_ = cfg_.kp * error + integral_ + cfg_.kd * derivative;
   }

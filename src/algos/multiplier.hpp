@@ -30,6 +30,7 @@ struct MultiplierConfig {
   double initial;
   double lr;              // plain and log forms
   double kp, ki, kd;      // PID form
+  bool anti_windup;       // PID form: no integration while the cost already moves toward the budget
   double max_value;
   double budget;
   double budget_start;    // = budget: no annealing

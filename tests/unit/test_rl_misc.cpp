@@ -302,6 +302,38 @@ TEST(CostMultiplier, PidIntegratesAndReactsToIncrease) {
   EXPECT_NEAR(m.value(), 0.5 + 0.2, 1e-9);
 }
 
+TEST(CostMultiplier, AntiWindupIntegratesOnlyWhileTheCostIsNotAlreadyMovingTowardTheBudget) {
+  MultiplierConfig c = default_multiplier();
+  c.form = MultiplierConfig::Form::pid;
+  c.budget = 10;
+  c.kp = 0.0;  // the value is the integral alone
+  c.ki = 0.1;
+  c.kd = 0.0;
+  c.window = 1;
+  c.error_clip = 1.0;  // every cost over the budget below is an error of +1
+  c.anti_windup = true;
+  CostMultiplier m(c);
+  MultiplierConfig plain_integral = c;
+  plain_integral.anti_windup = false;
+  CostMultiplier always(plain_integral);
+  // Over the budget: rises on the first episode and when the cost does not fall, holds while it falls.
+  const double costs[] = {50, 40, 30, 30, 35, 20};
+  const double expected[] = {0.1, 0.1, 0.1, 0.2, 0.3, 0.3};
+  for (int i = 0; i < 6; ++i) {
+    m.on_episode_end(costs[i]);
+    always.on_episode_end(costs[i]);
+    EXPECT_NEAR(m.value(), expected[i], 1e-12) << "episode " << i;
+    EXPECT_NEAR(always.value(), 0.1 * (i + 1), 1e-12) << "episode " << i;
+  }
+  // Under the budget: falls while the cost falls or holds (a policy that stops), holds while it rises.
+  m.on_episode_end(5);  // falling: 0.3 - 0.05
+  EXPECT_NEAR(m.value(), 0.25, 1e-12);
+  m.on_episode_end(5);  // holding: 0.25 - 0.05
+  EXPECT_NEAR(m.value(), 0.2, 1e-12);
+  m.on_episode_end(8);  // rising toward the budget: held
+  EXPECT_NEAR(m.value(), 0.2, 1e-12);
+}
+
 TEST(CostMultiplier, LogFormStepsMultiplicativelyAndNeverReachesZero) {
   MultiplierConfig c = default_multiplier();
   c.form = MultiplierConfig::Form::log;
