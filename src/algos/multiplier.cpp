@@ -18,9 +18,9 @@ void add_pid_keys(Schema& s, double kp, double ki) {
   s.real("algo.pid_kp", kp, 0.0, 1e6, "PID form: proportional gain");
   s.real("algo.pid_ki", ki, 0.0, 1e6, "PID form: integral gain (per update of the multiplier)");
   s.real("algo.pid_kd", 0.0, 0.0, 1e6, "PID form: derivative gain (on cost increase, relative to the budget)");
-  // Why (docs/results.md, session 12): while the task is being learned the cost starts many budgets over
-  // and falls for tens of episodes, and an integral that rises on every one of them holds the
-  // multiplier near 1 for the rest of the run, where standing still is the actor's best reply.
+  // The hypothesis (docs/results.md, session 12): while the task is being learned the cost starts many
+  // budgets over and falls for tens of episodes, and an integral that rises on every one of them holds the
+  // multiplier near 1 for the rest of the run. Off by default: on cartpole it did not stop the freeze.
   s.boolean("algo.pid_anti_windup", false,
             "PID form: conditional integration, the integral does not rise while the recent cost is over the budget "
             "but falling, nor fall while it is under the budget but rising (the policy is already answering the "

@@ -3,9 +3,11 @@
 // alike: the actor is pulled away from an action only where the critic predicts more discounted cost
 // than the budget allows, and not at all elsewhere. An episodic budget d over episodes of T steps
 // allows d / T per step, which over a critic's discount gamma sums to d / T (1 - gamma^T) / (1 - gamma)
-// (the conversion of safety-starter-agents). With the term on every action, a multiplier strong enough
-// to keep the risky states inside the budget also pulls every safe state toward standing still, and
-// standing still becomes the actor's best reply everywhere: the freeze of docs/results.md (session 12).
+// (the conversion of safety-starter-agents). The hypothesis behind it: with the term on every action, a
+// multiplier strong enough to keep the risky states inside the budget also pulls every safe state toward
+// standing still. Measured in session 12 (docs/results.md), it does not prevent the cartpole freeze
+// (the hinge acts on 45-98% of each batch there, and frozen policies stay frozen with beta at 0), so
+// it is off by default.
 #include "base/config.hpp"
 #include "nn/tensor.hpp"
 
