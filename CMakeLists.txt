@@ -151,7 +151,12 @@ if(SAFESAC_BUILD_TESTS)
       add_dependencies(${name} safesac)
       gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60
         WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+      list(APPEND _tests_${label} ${name})
     endforeach()
+    # `cmake --build . --target unit_tests` builds what `ctest -L unit` runs (the CLI included), in
+    # parallel: naming the executables as separate --target arguments builds them one after another.
+    add_custom_target(${label}_tests)
+    add_dependencies(${label}_tests safesac ${_tests_${label}})
   endforeach()
 endif()
 
