@@ -1,6 +1,5 @@
 #include "algos/safesac.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <istream>
 #include <ostream>
@@ -98,7 +97,7 @@ SafeSac::SafeSac(const SafeSacConfig& cfg, const EnvSpec& spec, uint64_t seed)
       safety_critic_(spec.obs_dim, spec.act_dim, cfg.safety_critic, cfg.sac.batch_size, Pessimism::min, rng_),
       beta_multiplier_(cfg.beta_multiplier),
       pulls_(cfg.scale_free),
-      episode_steps_(std::max(1, spec.max_episode_steps)) {
+      episode_steps_(spec.max_episode_steps) {
   safety_critic_.share_workspaces(critic_);  // their calls never interleave: one set of activation buffers
   if (cfg.safety_model == SafeSacConfig::SafetyModel::classifier)
     classifier_ = std::make_unique<SafetyClassifier>(spec.obs_dim, spec.act_dim, cfg.classifier,
