@@ -92,11 +92,7 @@ void SacLag::write_metrics(MetricsRow& row, const ReplayBuffer& replay) {
   row.set("lambda", lambda_.value());
   row.set("actor/pull_ratio", lcfg_.scale_free.enabled ? pulls_.factor() : 1.0);
   lambda_.write_metrics(row);
-  if (lcfg_.safety_hinge > 0) {
-    row.set("actor/hinge_threshold", hinge_threshold());
-    row.set("actor/hinge_active", hinge_active_.mean());
-    hinge_active_.reset();
-  }
+  if (lcfg_.safety_hinge > 0) write_hinge_metrics(row, hinge_threshold(), hinge_active_);
   row.set("loss/cost_critic", cost_critic_.epoch.loss.mean());
   row.set("cost_critic/mean", cost_critic_.epoch.mean.mean());
   row.set("skipped_cost_updates", static_cast<double>(skipped_cost_updates_));

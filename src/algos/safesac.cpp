@@ -199,11 +199,7 @@ void SafeSac::write_metrics(MetricsRow& row, const ReplayBuffer& replay) {
     safety_pull_mean_.reset();
   }
   beta_multiplier_.write_metrics(row);
-  if (scfg_.safety_hinge > 0) {
-    row.set("actor/hinge_threshold", hinge_threshold());
-    row.set("actor/hinge_active", hinge_active_.mean());
-    hinge_active_.reset();
-  }
+  if (scfg_.safety_hinge > 0) write_hinge_metrics(row, hinge_threshold(), hinge_active_);
   row.set("loss/safety_critic", safety_critic_.epoch.loss.mean());
   row.set("safety_critic/mean", safety_critic_.epoch.mean.mean());
   row.set("classifier/mean_p_safe", mean_p_safe_.mean());

@@ -29,4 +29,10 @@ double keep_columns_beyond(const nn::Matrix& value, double limit, bool higher_is
   return value.cols() > 0 ? static_cast<double>(active) / static_cast<double>(value.cols()) : 0.0;
 }
 
+void write_hinge_metrics(MetricsRow& row, double threshold, MeanAccumulator& active) {
+  row.set("actor/hinge_threshold", threshold);
+  row.set("actor/hinge_active", active.mean());
+  active.reset();
+}
+
 }  // namespace ss

@@ -10,6 +10,7 @@
 // it is off by default.
 #include "base/config.hpp"
 #include "nn/tensor.hpp"
+#include "rl/metrics.hpp"
 
 namespace ss {
 
@@ -23,5 +24,9 @@ double budget_in_q_units(double budget, int episode_steps, double gamma);
 // when higher values are safer, as SafeSAC's log P(safe); value <= limit when they are costlier, as
 // SAC-Lag's cost) and returns the share of the samples left active.
 double keep_columns_beyond(const nn::Matrix& value, double limit, bool higher_is_safer, nn::Matrix& grad);
+
+// The hinge's epoch metrics, the same keys for both algorithms: the threshold in force and the mean share
+// of each batch the term acted on (active is reset for the next epoch).
+void write_hinge_metrics(MetricsRow& row, double threshold, MeanAccumulator& active);
 
 }  // namespace ss
