@@ -34,6 +34,8 @@ void GaussianActor::sample(nn::ConstMatrixRef obs, Rng& rng) {
   nn::sample(cfg_.head, head, work_);
 }
 
+void GaussianActor::mean_of_last_sample(nn::MatrixRef action) const { nn::mean_action(ws_.output(), action); }
+
 bool GaussianActor::step(nn::ConstMatrixRef grad_action, nn::ConstMatrixRef grad_log_prob) {
   nn::backward(cfg_.head, ws_.output(), work_, grad_action, grad_log_prob, grad_head_);
   nn::backward(params_, ws_, grad_head_, &grad_, nullptr);

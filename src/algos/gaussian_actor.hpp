@@ -27,6 +27,9 @@ class GaussianActor {
   void sample(nn::ConstMatrixRef obs, Rng& rng);
   const nn::Matrix& action() const { return work_.action; }      // act_dim x batch
   const nn::Matrix& log_prob() const { return work_.log_prob; }  // 1 x batch
+  // tanh of the mean of the last sample()'s Gaussians (act_dim x batch): the deterministic policy at the
+  // same observations, without a second forward pass.
+  void mean_of_last_sample(nn::MatrixRef action) const;
 
   // Backpropagates dL/da and dL/dlog_prob through the last sample() and takes an Adam step.
   // Returns false (parameters unchanged) on a non-finite gradient.

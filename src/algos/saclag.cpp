@@ -4,6 +4,7 @@
 #include <ostream>
 
 #include "algos/safety_hinge.hpp"
+#include "algos/safety_next_action.hpp"
 #include "algos/safety_term_io.hpp"
 #include "base/binary_io.hpp"
 
@@ -14,6 +15,7 @@ namespace ss {
 void add_saclag_keys(Schema& s) {
   add_sac_keys(s);
   s.real("algo.cost_gamma", 0.95, 0.0, 1.0, "discount of the cost critics");
+  add_safety_next_action_key(s);
   add_scale_free_keys(s);
   add_safety_hinge_key(s);
   add_multiplier_keys(s, "lambda", 0.0, 0.02);
@@ -24,6 +26,7 @@ SacLagConfig saclag_config_from(const Config& cfg, const EnvSpec& spec) {
   c.sac = sac_config_from(cfg);
   c.cost_critic = c.sac.critic;  // same architecture and optimiser as the reward critics
   c.cost_gamma = cfg.get_real("algo.cost_gamma");
+  c.cost_target_mean_action = safety_next_action_is_mean(cfg);
   c.lambda = multiplier_config_from(cfg, "lambda", spec);
   c.scale_free = scale_free_config_from(cfg);
   c.safety_hinge = cfg.get_real("algo.safety_hinge");
@@ -43,6 +46,7 @@ SacLag::SacLag(const SacLagConfig& cfg, const EnvSpec& spec, uint64_t seed)
   yc_.resize(1, b);
   qc_pi_.resize(1, b);
   grad_qc_action_.resize(spec.act_dim, b);
+  if (cfg.cost_target_mean_action) xa_next_mean_.resize(spec.obs_dim + spec.act_dim, b);
 }
 
 void SacLag::update(const ReplayBuffer& replay) {
@@ -57,7 +61,12 @@ void SacLag::update(const ReplayBuffer& replay) {
 }
 
 void SacLag::update_cost_critics() {
-  cost_critic_.target_value(xa_next_, target_qc_);
+  if (lcfg_.cost_target_mean_action) {
+    stack_mean_next_actions(actor_, xa_next_, xa_next_mean_);  // after sample_next_actions(), before the actor's step
+    cost_critic_.target_value(xa_next_mean_, target_qc_);
+  } else {
+    cost_critic_.target_value(xa_next_, target_qc_);
+  }
   const float gamma_c = static_cast<float>(lcfg_.cost_gamma);
   yc_ = batch_.cost.array() + gamma_c * (1.0f - batch_.terminated.array()) * target_qc_.array();
   if (!cost_critic_.update(xa_, yc_)) ++skipped_cost_updates_;

@@ -13,6 +13,7 @@ struct SacLagConfig {
   SacConfig sac;
   CriticConfig cost_critic;
   double cost_gamma;
+  bool cost_target_mean_action;  // the cost target follows the mean action a' = tanh(mu(x')), not a sample
   MultiplierConfig lambda;
   ScaleFreeConfig scale_free;  // lambda multiplies dQc/da rescaled to the reward critic's pull
   double safety_hinge;         // > 0: the cost term acts only above this many budgets in Q units
@@ -34,7 +35,8 @@ class SacLag final : public Sac {
   void load_epoch_state(std::istream& in) override;
 
  private:
-  // yc = c + gamma_c (1 - terminated) max_j Qc_targ_j(x', a').
+  // yc = c + gamma_c (1 - terminated) max_j Qc_targ_j(x', a'), a' the reward critics' sample or
+  // (algo.safety_next_action=mean) the policy's mean action at x'.
   void update_cost_critics();
   // Adds lambda * s * d max_j Qc_j / da (s: the pull ratio, or 1); with algo.safety_hinge only for the
   // actions whose Qc is above hinge_threshold().
@@ -47,6 +49,7 @@ class SacLag final : public Sac {
   CostMultiplier lambda_;
   PullRatio pulls_;
   nn::Matrix target_qc_, yc_, qc_pi_, grad_qc_action_;
+  nn::Matrix xa_next_mean_;  // [x'; tanh(mu(x'))], with cost_target_mean_action only
   int64_t skipped_cost_updates_ = 0;
   MeanAccumulator hinge_active_;  // with safety_hinge only: the share of the batch the cost term acts on
   int episode_steps_;             // T of the budget's per-step share

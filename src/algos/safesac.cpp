@@ -5,6 +5,7 @@
 #include <ostream>
 
 #include "algos/safety_hinge.hpp"
+#include "algos/safety_next_action.hpp"
 #include "algos/safety_term_io.hpp"
 #include "base/binary_io.hpp"
 
@@ -37,6 +38,7 @@ void add_safesac_keys(Schema& s) {
   s.integer("algo.retrain_steps", 2000, 1, 1e9, "gradient steps of each retrain from scratch");
   s.real("algo.kappa", 1.0, 0.0, 1e6, "exp_cost model: log P(safe) = -kappa * cost");
   s.real("algo.safety_discount", 0.95, 0.0, 1.0, "discount gamma_s of the safety critics");
+  add_safety_next_action_key(s);
   s.real("algo.safety_tau", 0.005, 0.0, 1.0, "Polyak rate of the target safety critics");
   s.real("algo.p_min", 1e-3, 1e-12, 1.0, "P(safe) is clipped to [p_min, 1] before the log");
   s.string("algo.beta_mode", "budget", {"fixed", "tied", "budget"},
@@ -76,6 +78,7 @@ SafeSacConfig safesac_config_from(const Config& cfg, const EnvSpec& spec) {
   c.kappa = cfg.get_real("algo.kappa");
   c.safety_critic = c.sac.critic;  // same architecture and optimiser as the reward critics
   c.safety_discount = cfg.get_real("algo.safety_discount");
+  c.safety_target_mean_action = safety_next_action_is_mean(cfg);
   c.safety_tau = cfg.get_real("algo.safety_tau");
   c.p_min = cfg.get_real("algo.p_min");
   const std::string mode = cfg.get_string("algo.beta_mode");
@@ -108,6 +111,7 @@ SafeSac::SafeSac(const SafeSacConfig& cfg, const EnvSpec& spec, uint64_t seed)
   ys_.resize(1, b);
   qs_pi_.resize(1, b);
   grad_qs_action_.resize(spec.act_dim, b);
+  if (cfg.safety_target_mean_action) xa_next_mean_.resize(spec.obs_dim + spec.act_dim, b);
 }
 
 double SafeSac::beta() const {
@@ -152,7 +156,12 @@ void SafeSac::update_safety_critics(const ReplayBuffer& replay) {
     log_p_ = (-static_cast<float>(scfg_.kappa) * batch_.cost.array()).max(floor);
   }
   mean_p_safe_.add(static_cast<double>(log_p_.array().exp().mean()));
-  safety_critic_.target_value(xa_next_, target_qs_);
+  if (scfg_.safety_target_mean_action) {
+    stack_mean_next_actions(actor_, xa_next_, xa_next_mean_);  // after sample_next_actions(), before the actor's step
+    safety_critic_.target_value(xa_next_mean_, target_qs_);
+  } else {
+    safety_critic_.target_value(xa_next_, target_qs_);
+  }
   const float gamma_s = static_cast<float>(scfg_.safety_discount);
   ys_ = log_p_.array() + gamma_s * (1.0f - batch_.terminated.array()) * target_qs_.array();
   if (!safety_critic_.update(xa_, ys_)) ++skipped_safety_updates_;

@@ -25,6 +25,7 @@ struct SafeSacConfig {
   double kappa;             // exp_cost: log P = -kappa * c
   CriticConfig safety_critic;
   double safety_discount;
+  bool safety_target_mean_action;  // the safety target follows the mean action a' = tanh(mu(x')), not a sample
   double safety_tau;
   double p_min;
   enum class BetaMode { fixed, tied, budget } beta_mode;
@@ -55,7 +56,8 @@ class SafeSac final : public Sac {
 
  private:
   void update_classifier(const ReplayBuffer& replay);
-  // ys = log clip(P(S | x, a), p_min, 1) + gamma_s (1 - terminated) min_j Qs_targ_j(x', a').
+  // ys = log clip(P(S | x, a), p_min, 1) + gamma_s (1 - terminated) min_j Qs_targ_j(x', a'), a' the
+  // reward critics' sample or (algo.safety_next_action=mean) the policy's mean action at x'.
   void update_safety_critics(const ReplayBuffer& replay);
   // Adds -beta * s * d min_j Qs_j(x, a) / da to the actor's gradient (s: the pull ratio, or 1); with
   // algo.safety_hinge only for the actions whose min Qs is below hinge_threshold() (the gradient of
@@ -71,6 +73,7 @@ class SafeSac final : public Sac {
   CostMultiplier beta_multiplier_;
   PullRatio pulls_;
   nn::Matrix log_p_, target_qs_, ys_, qs_pi_, grad_qs_action_;
+  nn::Matrix xa_next_mean_;  // [x'; tanh(mu(x'))], with safety_target_mean_action only
   MeanAccumulator classifier_loss_, mean_p_safe_;
   MeanAccumulator reward_pull_mean_, safety_pull_mean_;  // with scale_free only
   MeanAccumulator hinge_active_;  // with safety_hinge only: the share of the batch the safety term acts on
