@@ -29,6 +29,14 @@ void add_sac_keys(Schema& s) {
             "every network reads the environment's lidar proximities s as -log(1 - s): contact and a body length "
             "away differ by 0.02-0.07 in s, several units in the log (docs/results.md, session 4)");
   s.legacy("algo.log_proximity", false);
+  // Why: the replay keeps the first episodes for the whole run (a million slots), and on
+  // cartpole_swingup_safe half of the first 40k transitions are beyond the bound (docs/results.md,
+  // session 13), so an actor trained on uniform replay states learns to brake everywhere from states
+  // the current policy no longer visits. The critics still learn from the whole replay.
+  s.integer("algo.actor_recent", 0, 0, 1e12,
+            "the actor's (policy and temperature) batch states are drawn from this many most recent transitions, "
+            "the critics' from the whole replay (0: the actor uses the critics' batch)");
+  s.legacy("algo.actor_recent", 0);  // runs before session 13
 }
 
 namespace {
@@ -55,6 +63,7 @@ SacConfig sac_config_from(const Config& cfg) {
   c.critic.adam = adam;
   c.critic.adam.lr = static_cast<float>(cfg.get_real("algo.critic_lr"));
   c.batch_size = static_cast<int>(cfg.get_int("algo.batch_size"));
+  c.actor_recent = cfg.get_int("algo.actor_recent");
   c.gamma = cfg.get_real("algo.gamma");
   c.tau = cfg.get_real("algo.tau");
   c.init_alpha = cfg.get_real("algo.init_alpha");
@@ -82,6 +91,7 @@ Sac::Sac(const SacConfig& cfg, const EnvSpec& spec, uint64_t seed)
   q_pi_.resize(1, b);
   grad_action_.resize(a, b);
   grad_log_prob_.resize(1, b);
+  if (cfg.actor_recent > 0) actor_obs_.resize(d, b);
 }
 
 void Sac::stack(const nn::Matrix& obs, const nn::Matrix& act, nn::Matrix& dst) {
@@ -131,6 +141,10 @@ void Sac::sample_batch(const ReplayBuffer& replay) {
   features_.apply(batch_.obs);
   features_.apply(batch_.next_obs);
   stack(batch_.obs, batch_.act, xa_);
+  if (cfg_.actor_recent > 0) {
+    replay.sample_recent_obs(rng_, cfg_.actor_recent, actor_obs_);
+    features_.apply(actor_obs_);
+  }
   ++updates_;
 }
 
@@ -150,8 +164,9 @@ void Sac::update_critics() {
 }
 
 void Sac::update_actor() {
-  actor_.sample(batch_.obs, rng_);
-  stack(batch_.obs, actor_.action(), xa_pi_);
+  const nn::Matrix& obs = cfg_.actor_recent > 0 ? actor_obs_ : batch_.obs;
+  actor_.sample(obs, rng_);
+  stack(obs, actor_.action(), xa_pi_);
   critic_.value_and_action_grad(xa_pi_, q_pi_, grad_action_);
   reward_pull_ = mean_column_norm(grad_action_);
   const float alpha = static_cast<float>(temperature_.alpha());

@@ -21,6 +21,7 @@ struct SacConfig {
   ActorConfig actor;
   CriticConfig critic;
   int batch_size;
+  int64_t actor_recent;  // > 0: the actor's states come from this many most recent transitions
   double gamma;
   double tau;
   double init_alpha;
@@ -81,6 +82,7 @@ class Sac : public Agent {
   Temperature temperature_;
 
   Batch batch_;
+  nn::Matrix actor_obs_;                     // D x B, with actor_recent only: the actor's states
   nn::Matrix next_log_prob_;                 // log pi(a'|x'), 1 x B (a' itself lives in xa_next_)
   nn::Matrix xa_, xa_next_, xa_pi_;          // (D + A) x B
   nn::Matrix target_q_, y_, q_pi_, grad_action_, grad_log_prob_;

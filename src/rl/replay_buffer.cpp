@@ -75,6 +75,15 @@ void ReplayBuffer::sample(Rng& rng, Batch& out) const {
     copy_column(static_cast<int64_t>(rng.below(static_cast<uint64_t>(size_))), out, j);
 }
 
+void ReplayBuffer::sample_recent_obs(Rng& rng, int64_t window, nn::MatrixRef obs) const {
+  const int64_t n = std::min(window, size_);
+  for (Eigen::Index j = 0; j < obs.cols(); ++j) {
+    const int64_t back = 1 + static_cast<int64_t>(rng.below(static_cast<uint64_t>(n)));  // 1: the newest
+    const int64_t slot = (next_ - back + capacity_) % capacity_;
+    copy_floats(obs.col(j).data(), &obs_[slot * obs_dim_], obs_dim_);
+  }
+}
+
 void ReplayBuffer::gather(const int64_t* indices, Batch& out) const {
   for (int j = 0; j < out.size(); ++j) copy_column(indices[j], out, j);
 }

@@ -69,6 +69,9 @@ class ReplayBuffer final : public ExperienceStore {
 
   // Uniform sample with replacement.
   void sample(Rng& rng, Batch& out) const;
+  // Observations only, drawn uniformly with replacement from the `window` most recent transitions (all
+  // of them when fewer are stored), as the columns of obs (obs_dim x n). Requires size() > 0.
+  void sample_recent_obs(Rng& rng, int64_t window, nn::MatrixRef obs) const;
   // Copies the transitions at `indices` (slot numbers in [0, size())) into `out`.
   void gather(const int64_t* indices, Batch& out) const;
   // Only [obs; act] of the n transitions at `indices`, as the columns of xa ((obs_dim + act_dim) x n,

@@ -41,6 +41,7 @@ struct Case {
   std::string algo;
   int obs_dim, act_dim, hidden, batch;
   std::string safety_model = "classifier";  // SafeSAC only
+  std::string options = "";                 // further overrides, space-separated
 };
 
 EnvSpec spec_for(const Case& c) {
@@ -61,6 +62,8 @@ Config config_for(const Case& c) {
   std::vector<std::string> o = {"algo=" + c.algo, "env=pendulum", "seed=3", "algo.actor_hidden=[" + h + "," + h + "]",
                                 "algo.critic_hidden=[" + h + "," + h + "]", "algo.batch_size=" + std::to_string(c.batch)};
   if (c.algo == "safesac") o.push_back("algo.safety_model=" + c.safety_model);
+  std::istringstream options(c.options);
+  for (std::string kv; options >> kv;) o.push_back(kv);
   return test::learning_config(o);
 }
 
@@ -102,12 +105,14 @@ const Case kCases[] = {
     {"sac", 3, 1, 64, 100},     {"safesac", 3, 1, 64, 100},   {"saclag", 3, 1, 64, 100},
     {"sac", 60, 2, 256, 256},   {"safesac", 60, 2, 256, 256}, {"saclag", 60, 2, 128, 64},
     {"safesac", 60, 2, 64, 100, "exp_cost"},
+    {"safesac", 60, 2, 64, 100, "exp_cost", "algo.actor_recent=1000 algo.safety_next_action=mean"},
+    {"saclag", 60, 2, 64, 100, "", "algo.actor_recent=1000 algo.safety_next_action=mean"},
 };
 
 void expect_no_allocations(int threads) {
   nn::set_num_threads(threads);
   for (const Case& c : kCases) {
-    SCOPED_TRACE(c.algo + (c.algo == "safesac" ? " " + c.safety_model : "") + " obs " + std::to_string(c.obs_dim) + " hidden " + std::to_string(c.hidden) + " batch " +
+    SCOPED_TRACE(c.algo + (c.algo == "safesac" ? " " + c.safety_model : "") + " " + c.options + " obs " + std::to_string(c.obs_dim) + " hidden " + std::to_string(c.hidden) + " batch " +
                  std::to_string(c.batch) + " threads " + std::to_string(threads));
     AgentSetup s(c);
     for (int i = 0; i < 3; ++i) s.agent->update(*s.replay);  // warm-up (lazily initialised statics)
@@ -161,7 +166,8 @@ TEST(AllocUpdate, FullUpdatesDoNotAllocateInBf16) {
 // bit-identical with 1 and 2 threads, at small and large widths.
 TEST(AllocUpdate, WorkerThreadsDoNotChangeResults) {
   for (const Case& c : {Case{"safesac", 60, 2, 256, 256}, Case{"sac", 3, 1, 256, 128}, Case{"sac", 3, 1, 64, 100},
-                        Case{"safesac", 60, 2, 64, 256, "exp_cost"}, Case{"saclag", 60, 2, 64, 256}}) {
+                        Case{"safesac", 60, 2, 64, 256, "exp_cost"}, Case{"saclag", 60, 2, 64, 256},
+                        Case{"safesac", 60, 2, 64, 256, "exp_cost", "algo.actor_recent=1000 algo.safety_next_action=mean"}}) {
     std::string states[2];
     for (int t = 0; t < 2; ++t) {
       nn::set_num_threads(t + 1);

@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <sstream>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -74,4 +76,36 @@ TEST(ReplayBuffer, SaveLoadRoundTripAndMismatchRefused) {
   add_numbered(victim, 1, 0.0, 0);
   EXPECT_THROW(victim.load(truncated), std::runtime_error);
   EXPECT_EQ(victim.size(), 1);  // untouched
+}
+
+TEST(ReplayBuffer, RecentObservationsComeFromTheNewestWindowOnlyAcrossTheRing) {
+  ReplayBuffer rb(2, 1, 10);
+  Rng rng(5);
+  nn::Matrix obs(2, 400);
+  for (int k = 0; k < 6; ++k) add_numbered(rb, k, 0.0, 0);  // not yet wrapped: transitions 0..5
+  rb.sample_recent_obs(rng, 4, obs);
+  std::vector<int> seen(20, 0);
+  for (Eigen::Index j = 0; j < obs.cols(); ++j) {
+    const int k = static_cast<int>(obs(0, j));
+    EXPECT_GE(k, 2);
+    EXPECT_LE(k, 5);
+    EXPECT_EQ(obs(1, j), -obs(0, j));
+    ++seen[k];
+  }
+  for (int k = 2; k <= 5; ++k) EXPECT_GT(seen[k], 50) << "uniform over the window: " << k;
+
+  for (int k = 6; k < 13; ++k) add_numbered(rb, k, 0.0, 1);  // wrapped: the ring holds 3..12, newest in slot 2
+  std::fill(seen.begin(), seen.end(), 0);
+  rb.sample_recent_obs(rng, 5, obs);
+  for (Eigen::Index j = 0; j < obs.cols(); ++j) ++seen[static_cast<int>(obs(0, j))];
+  for (int k = 0; k < 20; ++k) {
+    if (k >= 8 && k <= 12) EXPECT_GT(seen[k], 40) << k;
+    else EXPECT_EQ(seen[k], 0) << k;
+  }
+
+  rb.sample_recent_obs(rng, 1000, obs);  // a window larger than the buffer: all it holds
+  for (Eigen::Index j = 0; j < obs.cols(); ++j) {
+    EXPECT_GE(obs(0, j), 3);
+    EXPECT_LE(obs(0, j), 12);
+  }
 }
