@@ -18,12 +18,29 @@ void add_scale_free_keys(Schema& s) {
   s.real("algo.scale_max", 1e12, 1e-3, 1e12,
          "largest factor algo.scale_free applies (1: scale a dominating safety pull down to the reward's, never "
          "amplify a weaker one)");
+  // Why a quantile: the mean over a batch counts every safe state's near-zero pull, so the safer the
+  // policy's typical state, the smaller the mean and the larger the factor; on cartpole_swingup_safe it
+  // grew to 7-10 (docs/results.md, session 13) and amplified the safety critic's small gradients at
+  // every state into braking everywhere. A high quantile measures the pull where the term acts.
+  s.real("algo.scale_safety_quantile", 0.0, 0.0, 1.0,
+         "algo.scale_free: the safety (cost) critic's pull is this quantile over the batch of |dQs/da| "
+         "(0: its mean, as the reward critic's)");
+  s.legacy("algo.scale_safety_quantile", 0.0);  // runs before session 13: the mean
   s.legacy("algo.scale_free", false).legacy("algo.scale_rate", 0.01);  // the rate is unused when off
   s.legacy("algo.scale_max", 1e12);  // runs made before the key amplified without bound
 }
 
 namespace {
 constexpr double kNoPull = 1e-12;  // a safety critic this flat has nothing to say yet
+}
+
+double column_norm_quantile(const nn::Matrix& grad, double q, std::vector<double>& norms) {
+  const auto n = static_cast<std::ptrdiff_t>(grad.cols());
+  if (n == 0) return 0.0;
+  for (std::ptrdiff_t j = 0; j < n; ++j) norms[static_cast<size_t>(j)] = static_cast<double>(grad.col(j).norm());
+  const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(n - 1));
+  std::nth_element(norms.begin(), norms.begin() + k, norms.begin() + n);
+  return norms[static_cast<size_t>(k)];
 }
 
 void PullRatio::observe(double reward_pull, double safety_pull) {

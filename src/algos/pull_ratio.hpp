@@ -10,8 +10,10 @@
 // critic, and capped at 1 the safety term missed the budget of 1 (cost 3-5); on cartpole_swingup_safe
 // (2-3x) the cap only slowed the multiplier (docs/results.md, session 6).
 #include <iosfwd>
+#include <vector>
 
 #include "base/config.hpp"
+#include "nn/tensor.hpp"
 
 namespace ss {
 
@@ -23,12 +25,18 @@ struct ScaleFreeConfig {
   bool enabled;  // algo.scale_free: the safety term is rescaled to the reward critic's pull
   double rate;
   double max_factor;
+  double safety_quantile;  // 0: the safety pull is the batch mean |dQs/da|; q > 0: its q-quantile
 };
 
 // Inline so that pull_ratio.cpp holds only the schema (its defaults) and the running ratio.
 inline ScaleFreeConfig scale_free_config_from(const Config& cfg) {
-  return {cfg.get_bool("algo.scale_free"), cfg.get_real("algo.scale_rate"), cfg.get_real("algo.scale_max")};
+  return {cfg.get_bool("algo.scale_free"), cfg.get_real("algo.scale_rate"), cfg.get_real("algo.scale_max"),
+          cfg.get_real("algo.scale_safety_quantile")};
 }
+
+// The q-quantile over the batch of the columns' norms of grad (one column per sample), with `norms` as
+// scratch of at least grad.cols() entries (it is reordered, never resized).
+double column_norm_quantile(const nn::Matrix& grad, double q, std::vector<double>& norms);
 
 class PullRatio {
  public:

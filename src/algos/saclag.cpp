@@ -47,6 +47,7 @@ SacLag::SacLag(const SacLagConfig& cfg, const EnvSpec& spec, uint64_t seed)
   qc_pi_.resize(1, b);
   grad_qc_action_.resize(spec.act_dim, b);
   if (cfg.cost_target_mean_action) xa_next_mean_.resize(spec.obs_dim + spec.act_dim, b);
+  if (cfg.scale_free.safety_quantile > 0) pull_norms_.resize(static_cast<size_t>(b));
 }
 
 void SacLag::update(const ReplayBuffer& replay) {
@@ -78,7 +79,9 @@ void SacLag::add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob)
     cost_critic_.value_and_action_grad(xa_pi_, qc_pi_, grad_qc_action_);
     float weight = lambda;
     if (lcfg_.scale_free.enabled) {
-      pulls_.observe(reward_pull_, mean_column_norm(grad_qc_action_));
+      const double q = lcfg_.scale_free.safety_quantile;
+      pulls_.observe(reward_pull_, q > 0 ? column_norm_quantile(grad_qc_action_, q, pull_norms_)
+                                         : mean_column_norm(grad_qc_action_));
       weight *= static_cast<float>(pulls_.factor());
     }
     if (lcfg_.safety_hinge > 0)

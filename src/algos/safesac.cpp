@@ -112,6 +112,7 @@ SafeSac::SafeSac(const SafeSacConfig& cfg, const EnvSpec& spec, uint64_t seed)
   qs_pi_.resize(1, b);
   grad_qs_action_.resize(spec.act_dim, b);
   if (cfg.safety_target_mean_action) xa_next_mean_.resize(spec.obs_dim + spec.act_dim, b);
+  if (cfg.scale_free.safety_quantile > 0) pull_norms_.resize(static_cast<size_t>(b));
 }
 
 double SafeSac::beta() const {
@@ -173,7 +174,8 @@ void SafeSac::add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob
   safety_critic_.value_and_action_grad(xa_pi_, qs_pi_, grad_qs_action_);
   double weight = b;
   if (scfg_.scale_free.enabled) {
-    const double safety_pull = mean_column_norm(grad_qs_action_);
+    const double q = scfg_.scale_free.safety_quantile;
+    const double safety_pull = q > 0 ? column_norm_quantile(grad_qs_action_, q, pull_norms_) : mean_column_norm(grad_qs_action_);
     reward_pull_mean_.add(reward_pull_);
     safety_pull_mean_.add(safety_pull);
     pulls_.observe(reward_pull_, safety_pull);

@@ -6,6 +6,7 @@
 //   beta: a fixed number, tied to alpha (the literal derivation), or adapted like a Lagrange
 //   multiplier so that recent episodic cost meets the budget.
 #include <memory>
+#include <vector>
 
 #include "algos/multiplier.hpp"
 #include "algos/pull_ratio.hpp"
@@ -74,6 +75,7 @@ class SafeSac final : public Sac {
   PullRatio pulls_;
   nn::Matrix log_p_, target_qs_, ys_, qs_pi_, grad_qs_action_;
   nn::Matrix xa_next_mean_;  // [x'; tanh(mu(x'))], with safety_target_mean_action only
+  std::vector<double> pull_norms_;  // per-sample |dQs/da|, with scale_free.safety_quantile only
   MeanAccumulator classifier_loss_, mean_p_safe_;
   MeanAccumulator reward_pull_mean_, safety_pull_mean_;  // with scale_free only
   MeanAccumulator hinge_active_;  // with safety_hinge only: the share of the batch the safety term acts on

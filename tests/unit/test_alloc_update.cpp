@@ -106,7 +106,8 @@ const Case kCases[] = {
     {"sac", 60, 2, 256, 256},   {"safesac", 60, 2, 256, 256}, {"saclag", 60, 2, 128, 64},
     {"safesac", 60, 2, 64, 100, "exp_cost"},
     {"safesac", 60, 2, 64, 100, "exp_cost", "algo.actor_recent=1000 algo.safety_next_action=mean"},
-    {"saclag", 60, 2, 64, 100, "", "algo.actor_recent=1000 algo.safety_next_action=mean"},
+    {"saclag", 60, 2, 64, 100, "", "algo.actor_recent=1000 algo.safety_next_action=mean algo.scale_safety_quantile=0.9"},
+    {"safesac", 60, 2, 64, 100, "exp_cost", "algo.scale_safety_quantile=0.9"},
 };
 
 void expect_no_allocations(int threads) {

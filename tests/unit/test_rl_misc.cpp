@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <tuple>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -424,6 +425,22 @@ TEST(PullRatio, PutsTheSafetyTermInRewardUnits) {
   PullRatio flat(0.5, 1.0);
   flat.observe(0.02, 0.0);  // a safety critic that does not pull yet leaves beta as it is
   EXPECT_EQ(flat.factor(), 1.0);
+}
+
+// The safety pull as a quantile of the per-sample gradient norms: nine samples that barely pull and one
+// that pulls hard have a mean of 0.109 but a 0.9-quantile of 0.01 (the ninth of ten) and a maximum of 1.
+TEST(PullRatio, ColumnNormQuantileMeasuresThePullWhereTheTermActs) {
+  nn::Matrix grad = nn::Matrix::Zero(2, 10);
+  for (int j = 0; j < 9; ++j) grad(0, j) = 0.01f * static_cast<float>(j + 1) / 9.0f;  // 0.0011 .. 0.01
+  grad(0, 9) = 0.6f;
+  grad(1, 9) = 0.8f;  // norm 1
+  std::vector<double> scratch(10, -1.0);
+  EXPECT_NEAR(column_norm_quantile(grad, 1.0, scratch), 1.0, 1e-7);
+  EXPECT_NEAR(column_norm_quantile(grad, 0.9, scratch), 0.01, 1e-7);
+  EXPECT_NEAR(column_norm_quantile(grad, 0.0, scratch), 0.01f / 9.0f, 1e-7);
+  grad(0, 3) = 2.0f;  // the largest now sits elsewhere: the scratch order of the last call does not matter
+  EXPECT_NEAR(column_norm_quantile(grad, 1.0, scratch), 2.0, 1e-7);
+  EXPECT_NEAR(column_norm_quantile(grad, 0.9, scratch), 1.0, 1e-7);
 }
 
 // A safety critic that pulls less than the reward critic is left as it is (the cap of 1), unless the
