@@ -19,9 +19,9 @@ void add_scale_free_keys(Schema& s) {
          "largest factor algo.scale_free applies (1: scale a dominating safety pull down to the reward's, never "
          "amplify a weaker one)");
   // Why a quantile: the mean over a batch counts every safe state's near-zero pull, so the safer the
-  // policy's typical state, the smaller the mean and the larger the factor; on cartpole_swingup_safe it
-  // grew to 7-10 (docs/results.md, session 13) and amplified the safety critic's small gradients at
-  // every state into braking everywhere. A high quantile measures the pull where the term acts.
+  // policy's typical state, the smaller the mean and the larger the factor (7-10 on cartpole_swingup_safe,
+  // docs/results.md, session 13); a high quantile measures the pull where the term acts. Measured there:
+  // the factor stays at 0.3-5, beta rises instead and the policy still flips into braking, so it is off.
   s.real("algo.scale_safety_quantile", 0.0, 0.0, 1.0,
          "algo.scale_free: the safety (cost) critic's pull is this quantile over the batch of |dQs/da| "
          "(0: its mean, as the reward critic's)");

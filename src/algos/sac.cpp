@@ -29,10 +29,11 @@ void add_sac_keys(Schema& s) {
             "every network reads the environment's lidar proximities s as -log(1 - s): contact and a body length "
             "away differ by 0.02-0.07 in s, several units in the log (docs/results.md, session 4)");
   s.legacy("algo.log_proximity", false);
-  // Why: the replay keeps the first episodes for the whole run (a million slots), and on
-  // cartpole_swingup_safe half of the first 40k transitions are beyond the bound (docs/results.md,
-  // session 13), so an actor trained on uniform replay states learns to brake everywhere from states
-  // the current policy no longer visits. The critics still learn from the whole replay.
+  // The hypothesis it tests: the replay keeps the first episodes for the whole run (a million slots),
+  // on cartpole_swingup_safe half of the first 40k transitions are beyond the bound, and an actor
+  // trained at those states might learn to brake where the current policy no longer goes. Measured in
+  // session 13 (docs/results.md): it does not stop the freeze (a smaller replay for the critics too helps
+  // more), so it is off.
   s.integer("algo.actor_recent", 0, 0, 1e12,
             "the actor's (policy and temperature) batch states are drawn from this many most recent transitions, "
             "the critics' from the whole replay (0: the actor uses the critics' batch)");

@@ -175,7 +175,8 @@ void SafeSac::add_actor_terms(nn::Matrix& grad_action, nn::Matrix& grad_log_prob
   double weight = b;
   if (scfg_.scale_free.enabled) {
     const double q = scfg_.scale_free.safety_quantile;
-    const double safety_pull = q > 0 ? column_norm_quantile(grad_qs_action_, q, pull_norms_) : mean_column_norm(grad_qs_action_);
+    const double safety_pull =
+        q > 0 ? column_norm_quantile(grad_qs_action_, q, pull_norms_) : mean_column_norm(grad_qs_action_);
     reward_pull_mean_.add(reward_pull_);
     safety_pull_mean_.add(safety_pull);
     pulls_.observe(reward_pull_, safety_pull);

@@ -5,6 +5,8 @@
 // force, integrated twice, walks the cart to the bound while the mean action stays inside it (session
 // 11), so every motion looks costly. With the mean they value one action followed by the deterministic
 // policy that evaluation runs; OmniSafe's cost critic bootstraps from the deterministic next action too.
+// Measured in session 13 (docs/results.md), it made cartpole's policies more cautious, not less: the
+// scale-free factor scales a uniformly smaller safety pull back up. Off by default.
 #include "algos/gaussian_actor.hpp"
 #include "base/config.hpp"
 #include "nn/tensor.hpp"
