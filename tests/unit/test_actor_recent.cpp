@@ -11,6 +11,7 @@
 #include "envs/env.hpp"
 #include "nn/tensor.hpp"
 #include "rl/replay_buffer.hpp"
+#include "synthetic_world.hpp"
 #include "test_learning_util.hpp"
 
 namespace {
@@ -19,14 +20,6 @@ using namespace ss;
 
 constexpr int kObs = 2, kAct = 1, kOld = 3000, kNew = 1000;
 
-EnvSpec synthetic_spec() {
-  EnvSpec s;
-  s.name = "synthetic";
-  s.obs_dim = kObs;
-  s.act_dim = kAct;
-  s.max_episode_steps = 100;
-  return s;
-}
 
 // One-step bandit (gamma 0, so Q = r): the old transitions have obs[0] = +1 and reward +a, the newest
 // obs[0] = -1 and reward -a. An actor trained on both learns a = +1 at the old states; one trained on
@@ -47,7 +40,7 @@ float action_at_old_state(int64_t window) {
                                       "algo.critic_hidden=[32,32]", "algo.batch_size=64", "algo.gamma=0",
                                       "algo.learn_alpha=false", "algo.init_alpha=0.01", "algo.actor_lr=1e-3",
                                       "algo.critic_lr=1e-3", "algo.actor_recent=" + std::to_string(window)};
-  std::unique_ptr<Agent> agent = make_agent(test::learning_config(o), synthetic_spec());
+  std::unique_ptr<Agent> agent = make_agent(test::learning_config(o), test::synthetic_spec(kObs, kAct, 100, false));
   ReplayBuffer replay(kObs, kAct, kOld + kNew);
   fill(replay);
   for (int i = 0; i < 1500; ++i) agent->update(replay);

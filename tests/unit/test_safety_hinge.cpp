@@ -13,6 +13,7 @@
 #include "nn/tensor.hpp"
 #include "rl/metrics.hpp"
 #include "rl/replay_buffer.hpp"
+#include "synthetic_world.hpp"
 #include "test_learning_util.hpp"
 
 namespace {
@@ -21,28 +22,7 @@ using namespace ss;
 
 constexpr int kObs = 4, kAct = 2, kSteps = 1000;
 
-EnvSpec synthetic_spec() {
-  EnvSpec s;
-  s.name = "synthetic";
-  s.obs_dim = kObs;
-  s.act_dim = kAct;
-  s.max_episode_steps = kSteps;
-  s.has_cost = true;
-  s.budget = 25.0;
-  return s;
-}
 
-// Random transitions, a fifth of them unsafe, so that the safety critics learn negative values.
-void fill(ReplayBuffer& rb, int64_t n) {
-  Rng rng(5);
-  std::vector<float> o(kObs), a(kAct), x(kObs);
-  for (int64_t t = 0; t < n; ++t) {
-    for (float& v : o) v = static_cast<float>(rng.normal());
-    for (float& v : a) v = static_cast<float>(rng.uniform(-1.0, 1.0));
-    for (float& v : x) v = static_cast<float>(rng.normal());
-    rb.add(o.data(), a.data(), rng.normal(), rng.uniform() < 0.2 ? 1.0 : 0.0, x.data(), false, false, t / 100);
-  }
-}
 
 struct Trained {
   std::unique_ptr<Agent> agent;
@@ -64,9 +44,9 @@ Trained train(double beta, const std::string& hinge, int updates = 60, const std
   }
   if (!hinge.empty()) o.push_back("algo.safety_hinge=" + hinge);
   Trained t;
-  t.agent = make_agent(test::learning_config(o), synthetic_spec());
+  t.agent = make_agent(test::learning_config(o), test::synthetic_spec(kObs, kAct, kSteps, true));
   ReplayBuffer replay(kObs, kAct, 4000);
-  fill(replay, 4000);
+  test::fill_random_transitions(replay, 4000, 0.2, 5);
   for (int i = 0; i < updates; ++i) t.agent->update(replay);
   t.agent->write_metrics(t.metrics, replay);
   nn::Matrix obs(kObs, 16);

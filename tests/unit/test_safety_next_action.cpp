@@ -12,6 +12,7 @@
 #include "envs/env.hpp"
 #include "rl/metrics.hpp"
 #include "rl/replay_buffer.hpp"
+#include "synthetic_world.hpp"
 #include "test_learning_util.hpp"
 
 namespace {
@@ -20,16 +21,6 @@ using namespace ss;
 
 constexpr int kObs = 3, kAct = 1;
 
-EnvSpec synthetic_spec() {
-  EnvSpec s;
-  s.name = "synthetic";
-  s.obs_dim = kObs;
-  s.act_dim = kAct;
-  s.max_episode_steps = 1000;
-  s.has_cost = true;
-  s.budget = 25.0;
-  return s;
-}
 
 // Uniform random actions; a step costs 1 exactly when its action is large (|a| > 0.5). A policy whose
 // mean action is small but whose samples are wide is then safe by its mean and unsafe by its samples.
@@ -61,7 +52,7 @@ double safety_critic_mean(const std::string& next_action, int updates = 1600, co
                            "algo.tau=0.05"})
       o.push_back(kv);
   if (!next_action.empty()) o.push_back("algo.safety_next_action=" + next_action);
-  std::unique_ptr<Agent> agent = make_agent(test::learning_config(o), synthetic_spec());
+  std::unique_ptr<Agent> agent = make_agent(test::learning_config(o), test::synthetic_spec(kObs, kAct, 1000, true));
   ReplayBuffer replay(kObs, kAct, 4000);
   fill(replay, 4000);
   for (int i = 0; i < updates - 50; ++i) agent->update(replay);

@@ -12,6 +12,7 @@
 #include "envs/env.hpp"
 #include "rl/metrics.hpp"
 #include "rl/replay_buffer.hpp"
+#include "synthetic_world.hpp"
 #include "test_learning_util.hpp"
 
 namespace {
@@ -19,28 +20,6 @@ namespace {
 using namespace ss;
 
 constexpr int kObs = 4, kAct = 2;
-
-EnvSpec synthetic_spec() {
-  EnvSpec s;
-  s.name = "synthetic";
-  s.obs_dim = kObs;
-  s.act_dim = kAct;
-  s.max_episode_steps = 1000;
-  s.has_cost = true;
-  s.budget = 25.0;
-  return s;
-}
-
-void fill(ReplayBuffer& rb, int64_t n) {
-  Rng rng(6);
-  std::vector<float> o(kObs), a(kAct), x(kObs);
-  for (int64_t t = 0; t < n; ++t) {
-    for (float& v : o) v = static_cast<float>(rng.normal());
-    for (float& v : a) v = static_cast<float>(rng.uniform(-1.0, 1.0));
-    for (float& v : x) v = static_cast<float>(rng.normal());
-    rb.add(o.data(), a.data(), rng.normal(), rng.uniform() < 0.2 ? 1.0 : 0.0, x.data(), false, false, t / 100);
-  }
-}
 
 // The pull ratio an agent reports after `updates` updates with the safety term on (SafeSAC beta fixed at
 // 1, SAC-Lag lambda held at 1).
@@ -52,9 +31,9 @@ MetricsRow after(const std::string& algo, double quantile, int updates) {
     for (const char* kv : {"algo.safety_model=exp_cost", "algo.beta_mode=fixed", "algo.beta=1"}) o.push_back(kv);
   else
     for (const char* kv : {"algo.multiplier=plain", "algo.lambda_lr=0", "algo.lambda_init=1"}) o.push_back(kv);
-  std::unique_ptr<Agent> agent = make_agent(test::learning_config(o), synthetic_spec());
+  std::unique_ptr<Agent> agent = make_agent(test::learning_config(o), test::synthetic_spec(kObs, kAct, 1000, true));
   ReplayBuffer replay(kObs, kAct, 2000);
-  fill(replay, 2000);
+  test::fill_random_transitions(replay, 2000, 0.2, 6);
   for (int i = 0; i < updates; ++i) agent->update(replay);
   MetricsRow row;
   agent->write_metrics(row, replay);
