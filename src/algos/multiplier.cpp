@@ -69,6 +69,16 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
          "the multiplier keeps its initial value for this fraction of train.total_steps");
   s.real("algo.cost_error_clip", 1.0, 0.0, 1e9,
          "plain and PID forms: clip the error (Jc - budget) / max(budget, 1) to [-clip, clip] (0: no clip)");
+  // Why (docs/results.md, session 14): at a fixed weight the cartpole policy settles (a swing through the
+  // bound at beta 0.5, one inside it at beta 2), but the costs on either side of the budget are a jump
+  // (hundreds, or 0), not a slope. A symmetric rule then falls at its top rate on every safe episode as
+  // fast as it rose, so it cannot rest just above the weight that keeps the policy inside: it cycles,
+  // and the policy is taken through the brake on each cycle. Rising fast and falling slowly puts the rest
+  // of the cycle on the safe side.
+  s.real("algo.multiplier_under_share", 1.0, 0.0, 1.0,
+         "a recent cost under the budget moves the multiplier down by this share of what the same error over the "
+         "budget moves it up (1: symmetric; 0.25: it falls four times slower than it rises; 0: it never falls)");
+  s.legacy("algo.multiplier_under_share", 1.0);  // runs before session 14: symmetric
   s.integer("algo.cost_window", 10, 1, 100000, "episodes averaged for the recent episodic cost Jc");
   // A multiplier that holds the window's mean at the budget leaves any fresh measurement of the policy
   // (other episodes, other layouts, the mean action) over the budget about half of the time.
@@ -136,6 +146,7 @@ MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p,
   m.window = static_cast<int>(cfg.get_int("algo.cost_window"));
   m.confidence = cfg.get_real("algo.cost_confidence");
   m.error_clip = cfg.get_real("algo.cost_error_clip");
+  m.under_share = cfg.get_real("algo.multiplier_under_share");
   const double start = cfg.get_real("algo.budget_start");
   m.budget_start = start >= 0 ? start : m.budget * cfg.get_real("algo.budget_start_ratio");
   const int64_t anneal_episodes = cfg.get_int("algo.budget_anneal_episodes");
@@ -201,12 +212,14 @@ void CostMultiplier::on_episode_end(double episode_cost, bool mean_action) {
   // Early episodes can be 10-20 budgets over; unclipped, they drive the multiplier so high that the
   // agent learns to avoid the task before it has learned it, and unlearning that is slow.
   if (cfg_.error_clip > 0) error = std::clamp(error, -cfg_.error_clip, cfg_.error_clip);
+  if (error < 0) error *= cfg_.under_share;
   if (cfg_.form == MultiplierConfig::Form::plain) {
     value_ = value_ + cfg_.lr * error;
   } else if (cfg_.form == MultiplierConfig::Form::log) {
     const double hi = std::log(std::max(cfg_.max_value, kLogFormFloor));
     // A ratio error, symmetric on the log scale: 10x over the budget pushes as hard as 10x under pulls.
-    const double log_ratio = std::log((jc + 1.0) / (budget + 1.0));
+    double log_ratio = std::log((jc + 1.0) / (budget + 1.0));
+    if (log_ratio < 0) log_ratio *= cfg_.under_share;
     integral_ = std::clamp(integral_ + cfg_.lr * log_ratio, std::log(kLogFormFloor), hi);
     value_ = std::exp(integral_);  // in [1e-6, max]: the clamp below leaves it alone
   } else {

@@ -4,6 +4,7 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "algos/next_action.hpp"
 #include "base/binary_io.hpp"
 
 namespace ss {
@@ -38,6 +39,7 @@ void add_sac_keys(Schema& s) {
             "the actor's (policy and temperature) batch states are drawn from this many most recent transitions, "
             "the critics' from the whole replay (0: the actor uses the critics' batch)");
   s.legacy("algo.actor_recent", 0);  // runs before session 13
+  add_reward_next_action_key(s);
 }
 
 namespace {
@@ -65,6 +67,7 @@ SacConfig sac_config_from(const Config& cfg) {
   c.critic.adam.lr = static_cast<float>(cfg.get_real("algo.critic_lr"));
   c.batch_size = static_cast<int>(cfg.get_int("algo.batch_size"));
   c.actor_recent = cfg.get_int("algo.actor_recent");
+  c.reward_target_mean_action = reward_next_action_is_mean(cfg);
   c.gamma = cfg.get_real("algo.gamma");
   c.tau = cfg.get_real("algo.tau");
   c.init_alpha = cfg.get_real("algo.init_alpha");
@@ -93,6 +96,7 @@ Sac::Sac(const SacConfig& cfg, const EnvSpec& spec, uint64_t seed)
   grad_action_.resize(a, b);
   grad_log_prob_.resize(1, b);
   if (cfg.actor_recent > 0) actor_obs_.resize(d, b);
+  if (cfg.reward_target_mean_action) xa_next_mean_.resize(d + a, b);
 }
 
 void Sac::stack(const nn::Matrix& obs, const nn::Matrix& act, nn::Matrix& dst) {
@@ -156,7 +160,12 @@ void Sac::sample_next_actions() {
 }
 
 void Sac::update_critics() {
-  critic_.target_value(xa_next_, target_q_);
+  if (cfg_.reward_target_mean_action) {
+    stack_mean_next_actions(actor_, xa_next_, xa_next_mean_);  // actor_'s last sample is still at x'
+    critic_.target_value(xa_next_mean_, target_q_);
+  } else {
+    critic_.target_value(xa_next_, target_q_);
+  }
   const float alpha = static_cast<float>(temperature_.alpha());
   const float gamma = static_cast<float>(cfg_.gamma);
   y_ = batch_.reward.array() +

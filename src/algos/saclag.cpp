@@ -4,7 +4,7 @@
 #include <ostream>
 
 #include "algos/safety_hinge.hpp"
-#include "algos/safety_next_action.hpp"
+#include "algos/next_action.hpp"
 #include "algos/safety_term_io.hpp"
 #include "base/binary_io.hpp"
 

@@ -49,7 +49,6 @@ class SacLag final : public Sac {
   CostMultiplier lambda_;
   PullRatio pulls_;
   nn::Matrix target_qc_, yc_, qc_pi_, grad_qc_action_;
-  nn::Matrix xa_next_mean_;  // [x'; tanh(mu(x'))], with cost_target_mean_action only
   std::vector<double> pull_norms_;  // per-sample |dQc/da|, with scale_free.safety_quantile only
   int64_t skipped_cost_updates_ = 0;
   MeanAccumulator hinge_active_;  // with safety_hinge only: the share of the batch the cost term acts on

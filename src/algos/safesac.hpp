@@ -74,7 +74,6 @@ class SafeSac final : public Sac {
   CostMultiplier beta_multiplier_;
   PullRatio pulls_;
   nn::Matrix log_p_, target_qs_, ys_, qs_pi_, grad_qs_action_;
-  nn::Matrix xa_next_mean_;  // [x'; tanh(mu(x'))], with safety_target_mean_action only
   std::vector<double> pull_norms_;  // per-sample |dQs/da|, with scale_free.safety_quantile only
   MeanAccumulator classifier_loss_, mean_p_safe_;
   MeanAccumulator reward_pull_mean_, safety_pull_mean_;  // with scale_free only

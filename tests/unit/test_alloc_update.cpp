@@ -108,6 +108,8 @@ const Case kCases[] = {
     {"safesac", 60, 2, 64, 100, "exp_cost", "algo.actor_recent=1000 algo.safety_next_action=mean"},
     {"saclag", 60, 2, 64, 100, "", "algo.actor_recent=1000 algo.safety_next_action=mean algo.scale_safety_quantile=0.9"},
     {"safesac", 60, 2, 64, 100, "exp_cost", "algo.scale_safety_quantile=0.9"},
+    {"sac", 60, 2, 64, 100, "", "algo.reward_next_action=mean"},
+    {"safesac", 60, 2, 64, 100, "exp_cost", "algo.reward_next_action=mean algo.safety_next_action=mean"},
 };
 
 void expect_no_allocations(int threads) {

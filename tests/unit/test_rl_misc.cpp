@@ -335,6 +335,58 @@ TEST(CostMultiplier, AntiWindupIntegratesOnlyWhileTheCostIsNotAlreadyMovingTowar
   EXPECT_NEAR(m.value(), 0.2, 1e-12);
 }
 
+// A cost under the budget moves the multiplier by algo.multiplier_under_share of what the same error
+// over it does: rises as before, falls at a quarter of the rate (P and I terms alike), never at 0.
+TEST(CostMultiplier, UnderShareSlowsOnlyTheFall) {
+  Config cfg = defaults_of(run_schema("safesac", "pendulum"));
+  EXPECT_EQ(multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000)).under_share, 1.0);
+  cfg.set("algo.multiplier_under_share", 0.25);
+  MultiplierConfig c = multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000));
+  ASSERT_EQ(c.under_share, 0.25);
+  c.form = MultiplierConfig::Form::pid;
+  c.kp = 0.5;
+  c.ki = 0.1;
+  c.kd = 0.0;
+  c.window = 1;
+  c.error_clip = 1.0;
+  c.warmup_episodes = 0;
+  c.anneal_episodes = 0;
+  c.budget_start = c.budget;
+  MultiplierConfig symmetric_cfg = c;
+  symmetric_cfg.under_share = 1.0;
+  CostMultiplier slow_fall(c), symmetric(symmetric_cfg);
+  for (int k = 0; k < 10; ++k) {
+    slow_fall.on_episode_end(100.0);  // clipped error +1
+    symmetric.on_episode_end(100.0);
+  }
+  EXPECT_NEAR(slow_fall.value(), 0.5 + 10 * 0.1, 1e-12);
+  EXPECT_EQ(slow_fall.value(), symmetric.value());
+  slow_fall.on_episode_end(0.0);  // error -1: a quarter of it
+  symmetric.on_episode_end(0.0);
+  EXPECT_NEAR(symmetric.value(), -0.5 + 9 * 0.1, 1e-12);
+  EXPECT_NEAR(slow_fall.value(), -0.125 + 10 * 0.1 - 0.025, 1e-12);
+  slow_fall.on_episode_end(12.5);  // error -0.5: counts -0.125
+  EXPECT_NEAR(slow_fall.value(), -0.0625 + 1.0 - 0.025 - 0.0125, 1e-12);
+
+  c.under_share = 0.0;  // never falls
+  CostMultiplier ratchet(c);
+  ratchet.on_episode_end(50.0);
+  const double risen = ratchet.value();
+  for (int k = 0; k < 5; ++k) ratchet.on_episode_end(0.0);
+  EXPECT_NEAR(ratchet.value(), risen - 0.5, 1e-12);  // only the P term's +0.5 is gone (P = 0 at a scaled error of 0)
+
+  c.form = MultiplierConfig::Form::log;
+  c.lr = 0.1;
+  c.under_share = 0.5;
+  MultiplierConfig log_symmetric = c;
+  log_symmetric.under_share = 1.0;
+  CostMultiplier log_half(c), log_full(log_symmetric);
+  log_half.on_episode_end(0.0);
+  log_full.on_episode_end(0.0);
+  EXPECT_NEAR(std::log(log_half.value()) - std::log(c.initial > 1e-3 ? c.initial : 1e-3),
+              0.5 * (std::log(log_full.value()) - std::log(c.initial > 1e-3 ? c.initial : 1e-3)), 1e-9);
+}
+
 TEST(CostMultiplier, LogFormStepsMultiplicativelyAndNeverReachesZero) {
   MultiplierConfig c = default_multiplier();
   c.form = MultiplierConfig::Form::log;
