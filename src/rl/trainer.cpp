@@ -18,6 +18,12 @@ void add_trainer_keys(Schema& s) {
   s.integer("train.warmup_steps", 1000, 0, 1e12, "uniform random actions for this many env steps");
   s.integer("train.update_after", 1000, 1, 1e12, "gradient updates start after this many transitions");
   s.integer("train.updates_per_step", 1, 1, 1000, "gradient steps per environment step");
+  // Why: at action repeat 4 cartpole_swingup_safe makes a quarter of the updates per second of world time
+  // that action repeat 1 makes, and it does not freeze there (docs/results.md, session 14); this key gives
+  // action repeat 1 the same update rate, to tell the update rate from the decision interval.
+  s.integer("train.steps_per_update", 1, 1, 1000,
+            "the updates of train.updates_per_step happen on every n-th environment step only (1: on every step)");
+  s.legacy("train.steps_per_update", int64_t{1});  // runs before session 14
   s.integer("train.replay_size", 1000000, 1, 1e9, "replay buffer capacity (transitions)");
 }
 
@@ -27,6 +33,7 @@ TrainerConfig trainer_config_from(const Config& cfg) {
   t.warmup_steps = cfg.get_int("train.warmup_steps");
   t.update_after = cfg.get_int("train.update_after");
   t.updates_per_step = static_cast<int>(cfg.get_int("train.updates_per_step"));
+  t.steps_per_update = static_cast<int>(cfg.get_int("train.steps_per_update"));
   t.replay_size = cfg.get_int("train.replay_size");
   t.mean_action_every = static_cast<int>(cfg.get_int("train.mean_action_every"));
   if (t.mean_action_every > 0 && t.num_envs > 1)
@@ -72,7 +79,8 @@ TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& a
         agent.on_episode_end(e.episode_return, e.episode_cost, mean_action_episode(cfg, st, /*ended=*/true));
     });
 
-    if (replay.size() >= cfg.update_after) {
+    const bool update_step = cfg.steps_per_update <= 1 || (st.steps / cfg.num_envs) % cfg.steps_per_update == 0;
+    if (replay.size() >= cfg.update_after && update_step) {
       const int updates = cfg.updates_per_step * cfg.num_envs;
       for (int u = 0; u < updates; ++u) agent.update(replay);
     }

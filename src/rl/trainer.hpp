@@ -16,6 +16,7 @@ struct TrainerConfig : LoopConfig {
   int64_t warmup_steps;   // uniform random actions before this many env steps
   int64_t update_after;   // no gradient step before this many transitions
   int updates_per_step;   // gradient steps per environment step
+  int steps_per_update;   // > 1: the updates happen on every steps_per_update-th environment step only
   int64_t replay_size;
   int mean_action_every;  // every Nth training episode acts with the mean action (0: none)
 };
