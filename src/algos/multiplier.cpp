@@ -69,12 +69,11 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
          "the multiplier keeps its initial value for this fraction of train.total_steps");
   s.real("algo.cost_error_clip", 1.0, 0.0, 1e9,
          "plain and PID forms: clip the error (Jc - budget) / max(budget, 1) to [-clip, clip] (0: no clip)");
-  // Why (docs/results.md, session 14): at a fixed weight the cartpole policy settles (a swing through the
-  // bound at beta 0.5, one inside it at beta 2), but the costs on either side of the budget are a jump
-  // (hundreds, or 0), not a slope. A symmetric rule then falls at its top rate on every safe episode as
-  // fast as it rose, so it cannot rest just above the weight that keeps the policy inside: it cycles,
-  // and the policy is taken through the brake on each cycle. Rising fast and falling slowly puts the rest
-  // of the cycle on the safe side.
+  // Why (docs/results.md, session 14): the costs either side of the budget are a jump (a swing through
+  // the bound costs hundreds, one inside it 0), not a slope, so a symmetric rule falls at its top rate on
+  // every safe episode, as fast as it rose, and cannot rest just above the weight that keeps the policy
+  // inside. On cartpole at action repeat 4 the symmetric default ended two seeds of six over the budget
+  // (88, 95); at 0.25 none (the highest 19.9), pendulum_safe unchanged. Off until measured on navigation.
   s.real("algo.multiplier_under_share", 1.0, 0.0, 1.0,
          "a recent cost under the budget moves the multiplier down by this share of what the same error over the "
          "budget moves it up (1: symmetric; 0.25: it falls four times slower than it rises; 0: it never falls)");
