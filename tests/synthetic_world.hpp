@@ -1,6 +1,7 @@
 #pragma once
 // A world that exists only as an EnvSpec, and replay data of random transitions for it: unit tests of
 // an algorithm's update that need no simulator.
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -32,6 +33,22 @@ inline void fill_random_transitions(ReplayBuffer& rb, int64_t n, double unsafe_s
     for (float& v : a) v = static_cast<float>(rng.uniform(-1.0, 1.0));
     for (float& v : x) v = static_cast<float>(rng.normal());
     rb.add(o.data(), a.data(), rng.normal(), rng.uniform() < unsafe_share ? 1.0 : 0.0, x.data(), false, false, t / 100);
+  }
+}
+
+// n transitions in episodes of 100 with one action dimension: normal observations and next
+// observations, uniform actions in [-1, 1], and a flag of 1 exactly when the action is large (|a| > 0.5),
+// stored as the reward (flag_is_reward) or as the cost; the other is 0. A policy whose mean action is small
+// but whose samples are wide then earns (or costs) nothing by its mean and something by its samples.
+inline void fill_large_action_transitions(ReplayBuffer& rb, int64_t n, bool flag_is_reward, uint64_t seed) {
+  Rng rng(seed);
+  std::vector<float> o(rb.obs_dim()), a(1), x(rb.obs_dim());
+  for (int64_t t = 0; t < n; ++t) {
+    for (float& v : o) v = static_cast<float>(rng.normal());
+    a[0] = static_cast<float>(rng.uniform(-1.0, 1.0));
+    for (float& v : x) v = static_cast<float>(rng.normal());
+    const double flag = std::abs(a[0]) > 0.5f ? 1.0 : 0.0;
+    rb.add(o.data(), a.data(), flag_is_reward ? flag : 0.0, flag_is_reward ? 0.0 : flag, x.data(), false, false, t / 100);
   }
 }
 

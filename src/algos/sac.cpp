@@ -157,15 +157,12 @@ void Sac::sample_next_actions() {
   actor_.sample(batch_.next_obs, rng_);
   next_log_prob_ = actor_.log_prob();
   stack(batch_.next_obs, actor_.action(), xa_next_);  // a' goes straight into [x'; a']
+  // Once per update for every critic pair whose target follows the mean action (sized only then).
+  if (xa_next_mean_.size() > 0) stack_mean_next_actions(actor_, xa_next_, xa_next_mean_);
 }
 
 void Sac::update_critics() {
-  if (cfg_.reward_target_mean_action) {
-    stack_mean_next_actions(actor_, xa_next_, xa_next_mean_);  // actor_'s last sample is still at x'
-    critic_.target_value(xa_next_mean_, target_q_);
-  } else {
-    critic_.target_value(xa_next_, target_q_);
-  }
+  critic_.target_value(cfg_.reward_target_mean_action ? xa_next_mean_ : xa_next_, target_q_);
   const float alpha = static_cast<float>(temperature_.alpha());
   const float gamma = static_cast<float>(cfg_.gamma);
   y_ = batch_.reward.array() +

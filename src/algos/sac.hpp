@@ -86,7 +86,7 @@ class Sac : public Agent {
   nn::Matrix actor_obs_;                     // D x B, with actor_recent only: the actor's states
   nn::Matrix next_log_prob_;                 // log pi(a'|x'), 1 x B (a' itself lives in xa_next_)
   nn::Matrix xa_, xa_next_, xa_pi_;          // (D + A) x B
-  nn::Matrix xa_next_mean_;                  // [x'; tanh(mu(x'))], sized only for a mean-action target
+  nn::Matrix xa_next_mean_;                  // [x'; tanh(mu(x'))], filled by sample_next_actions() when sized (a mean-action target)
   nn::Matrix target_q_, y_, q_pi_, grad_action_, grad_log_prob_;
 
   ProximityFeatures features_;                // cfg.log_proximity: applied to every observation read

@@ -62,12 +62,7 @@ void SacLag::update(const ReplayBuffer& replay) {
 }
 
 void SacLag::update_cost_critics() {
-  if (lcfg_.cost_target_mean_action) {
-    stack_mean_next_actions(actor_, xa_next_, xa_next_mean_);  // after sample_next_actions(), before the actor's step
-    cost_critic_.target_value(xa_next_mean_, target_qc_);
-  } else {
-    cost_critic_.target_value(xa_next_, target_qc_);
-  }
+  cost_critic_.target_value(lcfg_.cost_target_mean_action ? xa_next_mean_ : xa_next_, target_qc_);
   const float gamma_c = static_cast<float>(lcfg_.cost_gamma);
   yc_ = batch_.cost.array() + gamma_c * (1.0f - batch_.terminated.array()) * target_qc_.array();
   if (!cost_critic_.update(xa_, yc_)) ++skipped_cost_updates_;

@@ -157,12 +157,7 @@ void SafeSac::update_safety_critics(const ReplayBuffer& replay) {
     log_p_ = (-static_cast<float>(scfg_.kappa) * batch_.cost.array()).max(floor);
   }
   mean_p_safe_.add(static_cast<double>(log_p_.array().exp().mean()));
-  if (scfg_.safety_target_mean_action) {
-    stack_mean_next_actions(actor_, xa_next_, xa_next_mean_);  // after sample_next_actions(), before the actor's step
-    safety_critic_.target_value(xa_next_mean_, target_qs_);
-  } else {
-    safety_critic_.target_value(xa_next_, target_qs_);
-  }
+  safety_critic_.target_value(scfg_.safety_target_mean_action ? xa_next_mean_ : xa_next_, target_qs_);
   const float gamma_s = static_cast<float>(scfg_.safety_discount);
   ys_ = log_p_.array() + gamma_s * (1.0f - batch_.terminated.array()) * target_qs_.array();
   if (!safety_critic_.update(xa_, ys_)) ++skipped_safety_updates_;

@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "algos/registry.hpp"
-#include "base/rng.hpp"
 #include "envs/env.hpp"
 #include "rl/metrics.hpp"
 #include "rl/replay_buffer.hpp"
@@ -22,18 +21,6 @@ using namespace ss;
 constexpr int kObs = 3, kAct = 1;
 
 
-// Uniform random actions; a step costs 1 exactly when its action is large (|a| > 0.5). A policy whose
-// mean action is small but whose samples are wide is then safe by its mean and unsafe by its samples.
-void fill(ReplayBuffer& rb, int64_t n) {
-  Rng rng(4);
-  std::vector<float> o(kObs), a(kAct), x(kObs);
-  for (int64_t t = 0; t < n; ++t) {
-    for (float& v : o) v = static_cast<float>(rng.normal());
-    a[0] = static_cast<float>(rng.uniform(-1.0, 1.0));
-    for (float& v : x) v = static_cast<float>(rng.normal());
-    rb.add(o.data(), a.data(), 0.0, std::abs(a[0]) > 0.5f ? 1.0 : 0.0, x.data(), false, false, t / 100);
-  }
-}
 
 // The safety critics' mean prediction (SAC-Lag: minus its cost critics', so both read as discounted
 // log P with kappa 1) after `updates` updates with the safety term off (the actor is SAC's, its entropy
@@ -54,7 +41,7 @@ double safety_critic_mean(const std::string& next_action, int updates = 1600, co
   if (!next_action.empty()) o.push_back("algo.safety_next_action=" + next_action);
   std::unique_ptr<Agent> agent = make_agent(test::learning_config(o), test::synthetic_spec(kObs, kAct, 1000, true));
   ReplayBuffer replay(kObs, kAct, 4000);
-  fill(replay, 4000);
+  test::fill_large_action_transitions(replay, 4000, /*flag_is_reward=*/false, 4);  // a large action costs 1
   for (int i = 0; i < updates - 50; ++i) agent->update(replay);
   MetricsRow skip;
   agent->write_metrics(skip, replay);  // resets the epoch means: the value below is of the last 50 updates
