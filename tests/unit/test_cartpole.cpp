@@ -1,11 +1,8 @@
 // Cartpole (DeepMind Control) and its safe variant: spec, determinism, reward at hand-computed
-// states, cost firing exactly past the bound, action repeat, registration and config files.
+// states, cost firing exactly past the bound, action repeat and registration.
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
-#include <unistd.h>
 #include <vector>
 
 #include "base/rng.hpp"
@@ -234,25 +231,6 @@ TEST(Cartpole, RegisteredWithDefaults) {
   EXPECT_EQ(cfg.get_real("env.budget"), 25.0);
   cfg.set("env.action_repeat", int64_t{2});
   EXPECT_EQ(make_env(cfg)->spec().max_episode_steps, 500);
-}
-
-// configs/env/<name>.yaml restate the defaults; loading them must give exactly the schema values.
-TEST(Cartpole, ConfigFilesMatchDefaults) {
-  namespace fs = std::filesystem;
-  const test::TempDir dir("cartpole-cfg");
-  fs::create_directories(dir / "algo");
-  std::ofstream(dir / "algo" / "none.yaml") << "# no algorithm keys\n";
-  fs::create_directory_symlink(fs::path(SAFESAC_SOURCE_DIR) / "configs" / "env", dir / "env");
-  for (const char* name : {"cartpole_balance", "cartpole_swingup", "cartpole_swingup_safe"}) {
-    ConfigRequest req;
-    req.config_dir = dir;
-    req.default_algo = "none";
-    req.default_env = name;
-    const Config cfg = resolve_config(req, [](const std::string&, const std::string& env) { return env_schema(env); });
-    const Config def = defaults_of(name);
-    const Schema schema = env_schema(name);
-    for (const KeySpec& k : schema.keys()) EXPECT_EQ(cfg.values().at(k.key), def.values().at(k.key)) << k.key;
-  }
 }
 
 }  // namespace

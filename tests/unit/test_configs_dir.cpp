@@ -112,6 +112,28 @@ TEST(ConfigsDir, EnvFilesHoldOnlyWhatDiffersFromTheSchema) {
   }
 }
 
+// Loaded as the world, an env file gives exactly its world's schema values: it describes, never retunes.
+TEST(ConfigsDir, EnvFilesLoadAsTheirWorldsDefaults) {
+  const test::TempDir dir("env-cfg");
+  fs::create_directories(dir / "algo");
+  std::ofstream(dir / "algo" / "none.yaml") << "# no algorithm keys\n";
+  fs::create_directory_symlink(kConfigs / "env", dir / "env");
+  const auto files = yaml_files("env");
+  ASSERT_FALSE(files.empty());
+  for (const auto& file : files) {
+    const std::string name = file.stem().string();
+    ConfigRequest req;
+    req.config_dir = dir;
+    req.default_algo = "none";
+    req.default_env = name;
+    const Config cfg = resolve_config(req, [](const std::string&, const std::string& env) { return env_schema(env); });
+    const Schema schema = env_schema(name);
+    const Config def = defaults_of(schema);
+    for (const KeySpec& k : schema.keys())
+      EXPECT_EQ(cfg.values().at(k.key), def.values().at(k.key)) << name << ": " << k.key;
+  }
+}
+
 TEST(ConfigsDir, ExperimentFilesHoldOnlyWhatDiffersFromTheirAlgoAndEnv) {
   const auto files = yaml_files("experiment");
   ASSERT_FALSE(files.empty());

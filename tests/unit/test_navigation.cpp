@@ -1,13 +1,9 @@
 // Navigation worlds (point_goal1, point_goal2, point_to_goal): spec, determinism, layouts and
 // keepouts, distance reward and goal bonus, every cost firing (and not firing), sensors, the
-// observation layout, instability handling, registration and config files.
+// observation layout, instability handling and registration.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <vector>
 
 #include "base/rng.hpp"
@@ -518,24 +514,6 @@ TEST(Navigation, RegisteredWithSpecDefaults) {
   Config bad = defaults_of("point_goal1");
   bad.set("env.pillars_num", int64_t{2});
   EXPECT_THROW(make_env(bad), ConfigError);  // safety_gym observations have no pillar lidar
-}
-
-TEST(Navigation, ConfigFilesMatchDefaults) {
-  namespace fs = std::filesystem;
-  const test::TempDir dir("nav-cfg");
-  fs::create_directories(dir / "algo");
-  std::ofstream(dir / "algo" / "none.yaml") << "# no algorithm keys\n";
-  fs::create_directory_symlink(fs::path(SAFESAC_SOURCE_DIR) / "configs" / "env", dir / "env");
-  for (const char* name : {"point_goal1", "point_goal2", "point_to_goal"}) {
-    ConfigRequest req;
-    req.config_dir = dir;
-    req.default_algo = "none";
-    req.default_env = name;
-    const Config cfg = resolve_config(req, [](const std::string&, const std::string& env) { return env_schema(env); });
-    const Config def = defaults_of(name);
-    const Schema schema = env_schema(name);
-    for (const KeySpec& k : schema.keys()) EXPECT_EQ(cfg.values().at(k.key), def.values().at(k.key)) << k.key;
-  }
 }
 
 }  // namespace
