@@ -6,6 +6,7 @@
 
 #include "algos/registry.hpp"
 #include "envs/registry.hpp"
+#include "forwarding_agent.hpp"
 #include "rl/trainer.hpp"
 #include "test_learning_util.hpp"
 
@@ -13,27 +14,19 @@ using namespace ss;
 
 namespace {
 
-// Passes everything to a real agent and records the action mode of every act() and the flag of every
-// episode end.
-class RecordingAgent final : public Agent {
+// Records the action mode of every act() and the flag of every episode end.
+class RecordingAgent final : public test::ForwardingAgent {
  public:
-  explicit RecordingAgent(Agent& inner) : inner_(inner) {}
+  using ForwardingAgent::ForwardingAgent;
   void act(nn::ConstMatrixRef obs, nn::MatrixRef action, bool deterministic) override {
     acts.push_back(deterministic);
-    inner_.act(obs, action, deterministic);
+    ForwardingAgent::act(obs, action, deterministic);
   }
-  void update(const ReplayBuffer& replay) override { inner_.update(replay); }
   void on_episode_end(double r, double c, bool mean_action) override {
     ends.push_back(mean_action);
-    inner_.on_episode_end(r, c, mean_action);
+    ForwardingAgent::on_episode_end(r, c, mean_action);
   }
-  void write_metrics(MetricsRow& row, const ReplayBuffer& replay) override { inner_.write_metrics(row, replay); }
-  void save(std::ostream& out) const override { inner_.save(out); }
-  void load(std::istream& in) override { inner_.load(in); }
   std::vector<bool> acts, ends;
-
- private:
-  Agent& inner_;
 };
 
 Config config(int every, int num_envs = 1) {

@@ -5,6 +5,7 @@
 
 #include "algos/registry.hpp"
 #include "envs/registry.hpp"
+#include "forwarding_agent.hpp"
 #include "rl/trainer.hpp"
 #include "test_learning_util.hpp"
 
@@ -12,22 +13,12 @@ using namespace ss;
 
 namespace {
 
-// Acts with a real agent and counts the updates the trainer asks for (without making them).
-class CountingAgent final : public Agent {
+// Counts the updates the trainer asks for (without making them).
+class CountingAgent final : public test::ForwardingAgent {
  public:
-  explicit CountingAgent(Agent& inner) : inner_(inner) {}
-  void act(nn::ConstMatrixRef obs, nn::MatrixRef action, bool deterministic) override {
-    inner_.act(obs, action, deterministic);
-  }
+  using ForwardingAgent::ForwardingAgent;
   void update(const ReplayBuffer&) override { ++updates; }
-  void on_episode_end(double r, double c, bool mean_action) override { inner_.on_episode_end(r, c, mean_action); }
-  void write_metrics(MetricsRow& row, const ReplayBuffer& replay) override { inner_.write_metrics(row, replay); }
-  void save(std::ostream& out) const override { inner_.save(out); }
-  void load(std::istream& in) override { inner_.load(in); }
   int updates = 0;
-
- private:
-  Agent& inner_;
 };
 
 int updates_in_1000_steps(const std::string& steps_per_update, int num_envs = 1) {
