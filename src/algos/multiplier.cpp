@@ -78,6 +78,14 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
          "a recent cost under the budget moves the multiplier down by this share of what the same error over the "
          "budget moves it up (1: symmetric; 0.25: it falls four times slower than it rises; 0: it never falls)");
   s.legacy("algo.multiplier_under_share", 1.0);  // runs before session 14: symmetric
+  // The same slow fall as a rate limit (session 15): an under-budget share also moves where the
+  // multiplier settles once the cost is noisy (navigation, where single episodes cost 0 to 100: the
+  // window's mean then sits well under the budget), while a limit on the error leaves every window mean
+  // within (1 - clip) budgets of the budget as it was and slows only the fall after a clean stretch.
+  s.real("algo.multiplier_fall_clip", 0.0, 0.0, 1e9,
+         "plain and PID forms: an error under the budget is clipped to -this instead of -algo.cost_error_clip, "
+         "so the multiplier falls at most this fast per episode (0: the same clip either side)");
+  s.legacy("algo.multiplier_fall_clip", 0.0);  // runs before session 15: one clip
   s.integer("algo.cost_window", 10, 1, 100000, "episodes averaged for the recent episodic cost Jc");
   // A multiplier that holds the window's mean at the budget leaves any fresh measurement of the policy
   // (other episodes, other layouts, the mean action) over the budget about half of the time.
@@ -146,6 +154,7 @@ MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p,
   m.confidence = cfg.get_real("algo.cost_confidence");
   m.error_clip = cfg.get_real("algo.cost_error_clip");
   m.under_share = cfg.get_real("algo.multiplier_under_share");
+  m.fall_clip = cfg.get_real("algo.multiplier_fall_clip");
   const double start = cfg.get_real("algo.budget_start");
   m.budget_start = start >= 0 ? start : m.budget * cfg.get_real("algo.budget_start_ratio");
   const int64_t anneal_episodes = cfg.get_int("algo.budget_anneal_episodes");
@@ -211,6 +220,7 @@ void CostMultiplier::on_episode_end(double episode_cost, bool mean_action) {
   // Early episodes can be 10-20 budgets over; unclipped, they drive the multiplier so high that the
   // agent learns to avoid the task before it has learned it, and unlearning that is slow.
   if (cfg_.error_clip > 0) error = std::clamp(error, -cfg_.error_clip, cfg_.error_clip);
+  if (cfg_.fall_clip > 0) error = std::max(error, -cfg_.fall_clip);
   if (error < 0) error *= cfg_.under_share;
   if (cfg_.form == MultiplierConfig::Form::plain) {
     value_ = value_ + cfg_.lr * error;

@@ -387,6 +387,43 @@ TEST(CostMultiplier, UnderShareSlowsOnlyTheFall) {
               0.5 * (std::log(log_full.value()) - std::log(c.initial > 1e-3 ? c.initial : 1e-3)), 1e-9);
 }
 
+// algo.multiplier_fall_clip: an error under the budget is clipped to -fall_clip, so a clean stretch (cost
+// 0: error -1) lowers the multiplier at a quarter of the rate a violation raises it, while a window mean
+// near the budget moves it exactly as the symmetric rule does.
+TEST(CostMultiplier, FallClipSlowsOnlyTheFallFromFarUnderTheBudget) {
+  Config cfg = defaults_of(run_schema("saclag", "pendulum"));
+  EXPECT_EQ(multiplier_config_from(cfg, "lambda", spec_with_budget(25.0, 1000)).fall_clip, 0.0);
+  cfg.set("algo.multiplier_fall_clip", 0.25);
+  MultiplierConfig c = multiplier_config_from(cfg, "lambda", spec_with_budget(25.0, 1000));
+  ASSERT_EQ(c.fall_clip, 0.25);
+  c.form = MultiplierConfig::Form::pid;
+  c.kp = 0.5;
+  c.ki = 0.1;
+  c.kd = 0.0;
+  c.window = 1;
+  c.error_clip = 1.0;
+  c.under_share = 1.0;
+  c.warmup_episodes = 0;
+  c.anneal_episodes = 0;
+  c.budget_start = c.budget;
+  MultiplierConfig symmetric_cfg = c;
+  symmetric_cfg.fall_clip = 0.0;
+  CostMultiplier limited(c), symmetric(symmetric_cfg);
+  for (int k = 0; k < 10; ++k) {
+    limited.on_episode_end(100.0);  // clipped error +1: the rise is untouched
+    symmetric.on_episode_end(100.0);
+  }
+  EXPECT_EQ(limited.value(), symmetric.value());
+  limited.on_episode_end(0.0);  // error -1, limited to -0.25
+  symmetric.on_episode_end(0.0);
+  EXPECT_NEAR(symmetric.value(), -0.5 + 0.9, 1e-12);
+  EXPECT_NEAR(limited.value(), -0.125 + 1.0 - 0.025, 1e-12);
+  // Within the limit the step is the symmetric one: error (20 - 25) / 25 = -0.2 moves both integrals by -0.02.
+  const double before = limited.value() + 0.125;  // its integral
+  limited.on_episode_end(20.0);
+  EXPECT_NEAR(limited.value(), -0.1 + before - 0.02, 1e-12);
+}
+
 TEST(CostMultiplier, LogFormStepsMultiplicativelyAndNeverReachesZero) {
   MultiplierConfig c = default_multiplier();
   c.form = MultiplierConfig::Form::log;
