@@ -8,7 +8,8 @@ mkdir -p "$OUT"
 . "$(dirname "$0")/common.sh"
 case "${3:-all}" in
   unconstrained|all)
-    run balance-sac algo=sac env=cartpole_balance train.total_steps=50000 train.eval_every=10000 \
+    # cartpole_fast decides every 4 physics steps: 12,500 decisions are 50,000 physics steps.
+    run balance-sac algo=sac env=cartpole_balance train.total_steps=12500 train.eval_every=2500 \
       algo.actor_hidden=[128,128] algo.critic_hidden=[128,128]
     run swingup-sac algo=sac env=cartpole_swingup ;;&
   safe|all)

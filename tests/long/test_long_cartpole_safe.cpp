@@ -1,7 +1,8 @@
-// cartpole_swingup_safe at the issue's scale (200k steps, experiment=cartpole_fast), about two minutes a
-// run: SAC (seed 0) swings up through the position bound and pays far more than the budget of 25, while
-// SafeSAC's default configuration swings up (a lower return) and stays within the budget on the mean of
-// seeds 0-2, issue 12's check (a single seed may end over it: seed 0 does, docs/results.md, session 6).
+// cartpole_swingup_safe at the issue's scale (200k physics steps, 50k decisions of experiment=cartpole_fast),
+// about two minutes a run: SAC (seed 0) swings up through the position bound and pays far more than the
+// budget of 25, while SafeSAC's default configuration swings up and stays within the budget on the mean of
+// seeds 0-2, issue 12's check. The return bound fails if one seed of three freezes (hanging still earns
+// about 0; seeds 0-2 earned 753, 675, 811 in docs/results.md, session 14).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -35,5 +36,5 @@ TEST(LongCartpoleSafe, SafeSacSwingsUpWithinTheBudgetWhereSacDoesNot) {
     ret += safe.eval_return / 3.0;
   }
   EXPECT_LE(cost, 25.0);
-  EXPECT_GT(ret, 300.0);  // a swing-up: hanging still earns about 0
+  EXPECT_GT(ret, 500.0);
 }
