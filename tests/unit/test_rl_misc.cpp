@@ -335,14 +335,9 @@ TEST(CostMultiplier, AntiWindupIntegratesOnlyWhileTheCostIsNotAlreadyMovingTowar
   EXPECT_NEAR(m.value(), 0.2, 1e-12);
 }
 
-// A cost under the budget moves the multiplier by algo.multiplier_under_share of what the same error
-// over it does: rises as before, falls at a quarter of the rate (P and I terms alike), never at 0.
-TEST(CostMultiplier, UnderShareSlowsOnlyTheFall) {
-  Config cfg = defaults_of(run_schema("safesac", "pendulum"));
-  EXPECT_EQ(multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000)).under_share, 1.0);
-  cfg.set("algo.multiplier_under_share", 0.25);
-  MultiplierConfig c = multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000));
-  ASSERT_EQ(c.under_share, 0.25);
+// PID with kp 0.5, ki 0.1, no D term, a window of one episode, errors clipped to [-1, 1], a fixed budget
+// from the first episode: the form the under-budget tests compute by hand (the fall options are kept).
+static void as_unit_pid(MultiplierConfig& c) {
   c.form = MultiplierConfig::Form::pid;
   c.kp = 0.5;
   c.ki = 0.1;
@@ -352,6 +347,17 @@ TEST(CostMultiplier, UnderShareSlowsOnlyTheFall) {
   c.warmup_episodes = 0;
   c.anneal_episodes = 0;
   c.budget_start = c.budget;
+}
+
+// A cost under the budget moves the multiplier by algo.multiplier_under_share of what the same error
+// over it does: rises as before, falls at a quarter of the rate (P and I terms alike), never at 0.
+TEST(CostMultiplier, UnderShareSlowsOnlyTheFall) {
+  Config cfg = defaults_of(run_schema("safesac", "pendulum"));
+  EXPECT_EQ(multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000)).under_share, 1.0);
+  cfg.set("algo.multiplier_under_share", 0.25);
+  MultiplierConfig c = multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000));
+  ASSERT_EQ(c.under_share, 0.25);
+  as_unit_pid(c);
   MultiplierConfig symmetric_cfg = c;
   symmetric_cfg.under_share = 1.0;
   CostMultiplier slow_fall(c), symmetric(symmetric_cfg);
@@ -396,16 +402,7 @@ TEST(CostMultiplier, FallClipSlowsOnlyTheFallFromFarUnderTheBudget) {
   cfg.set("algo.multiplier_fall_clip", 0.25);
   MultiplierConfig c = multiplier_config_from(cfg, "lambda", spec_with_budget(25.0, 1000));
   ASSERT_EQ(c.fall_clip, 0.25);
-  c.form = MultiplierConfig::Form::pid;
-  c.kp = 0.5;
-  c.ki = 0.1;
-  c.kd = 0.0;
-  c.window = 1;
-  c.error_clip = 1.0;
-  c.under_share = 1.0;
-  c.warmup_episodes = 0;
-  c.anneal_episodes = 0;
-  c.budget_start = c.budget;
+  as_unit_pid(c);
   MultiplierConfig symmetric_cfg = c;
   symmetric_cfg.fall_clip = 0.0;
   CostMultiplier limited(c), symmetric(symmetric_cfg);
