@@ -82,7 +82,10 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
   // multiplier settles once the cost is noisy (navigation, where single episodes cost 0 to 100: the
   // window's mean then sits well under the budget), while a limit on the error leaves every window mean
   // within (1 - clip) budgets of the budget as it was and slows only the fall after a clean stretch.
-  s.real("algo.multiplier_fall_clip", 0.0, 0.0, 1e9,
+  // At 0.25 (sessions 15-16, docs/results.md): cartpole at action repeat 4 every seed of six at cost 0
+  // (symmetric: two over), the untuned bound 0.4 / budget 15 too; point_goal1 and point_to_goal at 1M
+  // in the budget without the share's loss of return; pendulum_safe unchanged.
+  s.real("algo.multiplier_fall_clip", 0.25, 0.0, 1e9,
          "plain and PID forms: an error under the budget is clipped to -this instead of -algo.cost_error_clip, "
          "so the multiplier falls at most this fast per episode (0: the same clip either side)");
   s.legacy("algo.multiplier_fall_clip", 0.0);  // runs before session 15: one clip

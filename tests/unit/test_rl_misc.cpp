@@ -26,8 +26,8 @@ EnvSpec spec_with_budget(double budget, int episode_steps) {
   return spec;
 }
 
-// The schema's multiplier (SAC-Lag's lambda) for a budget of 25 as a plain, unclipped integrator from
-// the first episode against a fixed budget, for the tests to change a few fields of.
+// The schema's multiplier (SAC-Lag's lambda) for a budget of 25 as a plain, unclipped, symmetric
+// integrator from the first episode against a fixed budget, for the tests to change a few fields of.
 MultiplierConfig default_multiplier() {
   MultiplierConfig m =
       multiplier_config_from(defaults_of(run_schema("saclag", "pendulum")), "lambda", spec_with_budget(25.0, 1000));
@@ -35,6 +35,7 @@ MultiplierConfig default_multiplier() {
   m.error_clip = 0.0;
   m.warmup_episodes = 0;
   m.anneal_episodes = 0;
+  m.fall_clip = 0.0;
   return m;
 }
 
@@ -280,12 +281,14 @@ TEST(CostMultiplier, DefaultPidLetsGoAsSoonAsTheCostFalls) {
   c.warmup_episodes = 0;
   c.window = 1;
   CostMultiplier m(c);
+  ASSERT_GT(c.fall_clip, 0.0);  // a clean episode is an error of -fall_clip, not -1
+  const double fall = c.fall_clip;
   for (int k = 0; k < 40; ++k) m.on_episode_end(800.0);  // 31 budgets over, clipped to an error of 1
   EXPECT_NEAR(m.value(), c.kp + 40 * c.ki, 1e-9);
-  m.on_episode_end(0.0);  // the P term flips at once; the integral falls by one step
-  EXPECT_NEAR(m.value(), std::max(0.0, -c.kp + 39 * c.ki), 1e-9);
+  m.on_episode_end(0.0);  // the P term flips at once; the integral falls by a limited step
+  EXPECT_NEAR(m.value(), std::max(0.0, -fall * c.kp + (40 - fall) * c.ki), 1e-9);
   m.on_episode_end(800.0);
-  EXPECT_NEAR(m.value(), c.kp + 40 * c.ki, 1e-9);
+  EXPECT_NEAR(m.value(), c.kp + (41 - fall) * c.ki, 1e-9);
 }
 
 TEST(CostMultiplier, PidIntegratesAndReactsToIncrease) {
@@ -358,6 +361,7 @@ TEST(CostMultiplier, UnderShareSlowsOnlyTheFall) {
   MultiplierConfig c = multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000));
   ASSERT_EQ(c.under_share, 0.25);
   as_unit_pid(c);
+  c.fall_clip = 0.0;  // the share alone
   MultiplierConfig symmetric_cfg = c;
   symmetric_cfg.under_share = 1.0;
   CostMultiplier slow_fall(c), symmetric(symmetric_cfg);
@@ -398,8 +402,7 @@ TEST(CostMultiplier, UnderShareSlowsOnlyTheFall) {
 // near the budget moves it exactly as the symmetric rule does.
 TEST(CostMultiplier, FallClipSlowsOnlyTheFallFromFarUnderTheBudget) {
   Config cfg = defaults_of(run_schema("saclag", "pendulum"));
-  EXPECT_EQ(multiplier_config_from(cfg, "lambda", spec_with_budget(25.0, 1000)).fall_clip, 0.0);
-  cfg.set("algo.multiplier_fall_clip", 0.25);
+  EXPECT_EQ(multiplier_config_from(cfg, "lambda", spec_with_budget(25.0, 1000)).fall_clip, 0.25);
   MultiplierConfig c = multiplier_config_from(cfg, "lambda", spec_with_budget(25.0, 1000));
   ASSERT_EQ(c.fall_clip, 0.25);
   as_unit_pid(c);
