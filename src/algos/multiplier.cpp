@@ -82,9 +82,10 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
   // multiplier settles once the cost is noisy (navigation, where single episodes cost 0 to 100: the
   // window's mean then sits well under the budget), while a limit on the error leaves every window mean
   // within (1 - clip) budgets of the budget as it was and slows only the fall after a clean stretch.
-  // At 0.25 (sessions 15-16, docs/results.md): cartpole at action repeat 4 every seed of six at cost 0
-  // (symmetric: two over), the untuned bound 0.4 / budget 15 too; point_goal1 and point_to_goal at 1M
-  // in the budget without the share's loss of return; pendulum_safe unchanged.
+  // At 0.25 (sessions 15-16, docs/results.md): cartpole at action repeat 4 every seed of six and every
+  // untuned bound / budget at cost 0 (symmetric: three of eleven over); at 1M point_goal1 seeds 0-1
+  // 21.0 / 9.2 (the share lost this return) and point_to_goal 16.5 / 15.7 inside the budget, where the
+  // symmetric rule ended over it; pendulum_safe unchanged. It costs return at tight budgets.
   s.real("algo.multiplier_fall_clip", 0.25, 0.0, 1e9,
          "plain and PID forms: an error under the budget is clipped to -this instead of -algo.cost_error_clip, "
          "so the multiplier falls at most this fast per episode (0: the same clip either side)");
