@@ -401,10 +401,9 @@ TEST(CostMultiplier, UnderShareSlowsOnlyTheFall) {
 // 0: error -1) lowers the multiplier at a quarter of the rate a violation raises it, while a window mean
 // near the budget moves it exactly as the symmetric rule does.
 TEST(CostMultiplier, FallClipSlowsOnlyTheFallFromFarUnderTheBudget) {
-  Config cfg = defaults_of(run_schema("saclag", "pendulum"));
-  EXPECT_EQ(multiplier_config_from(cfg, "lambda", spec_with_budget(25.0, 1000)).fall_clip, 0.25);
-  MultiplierConfig c = multiplier_config_from(cfg, "lambda", spec_with_budget(25.0, 1000));
-  ASSERT_EQ(c.fall_clip, 0.25);
+  MultiplierConfig c =
+      multiplier_config_from(defaults_of(run_schema("saclag", "pendulum")), "lambda", spec_with_budget(25.0, 1000));
+  ASSERT_EQ(c.fall_clip, 0.25);  // the default
   as_unit_pid(c);
   MultiplierConfig symmetric_cfg = c;
   symmetric_cfg.fall_clip = 0.0;
