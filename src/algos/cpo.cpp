@@ -3,6 +3,7 @@
 #endif
 #include "algos/cpo.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <istream>
 #include <ostream>
@@ -27,12 +28,23 @@ void add_cpo_keys(Schema& s) {
   s.integer("algo.line_search_steps", 20, 1, 1000,
             "backtracking trials of the line search (OmniSafe's CPO passes total_steps=20)");
   s.real("algo.line_search_decay", 0.8, 1e-3, 0.999, "step fraction factor per trial (OmniSafe: 0.8)");
+  // Why: the cost surrogate is a mean over steps of rho A_c, which predicts the change of the cost per step;
+  // an episode of T steps changes by T times that. OmniSafe compares it with the episodic Jc - d as is, so
+  // any violation of a few cost units lies outside every trust region (recovery) and any slack inside
+  // it never binds: a bang-bang rule. CPO's authors' own code (safety-starter-agents) divides c by the mean
+  // episode length instead, which keeps the linear model's prediction and the constraint in one unit.
+  s.string("algo.constraint_units", "episode", {"episode", "step"},
+           "units of the linearised constraint c + b^T s <= 0: episode (c = Jc - d, OmniSafe) or step (c = "
+           "(Jc - d) / T with T the episode length, safety-starter-agents)");
+  s.legacy("algo.constraint_units", std::string("episode"));  // runs before session 17
 }
 
 CpoConfig cpo_config_from(const Config& cfg, const EnvSpec& spec) {
   CpoConfig c{};
   c.core = onpolicy_core_config_from(cfg);
   c.budget = budget_from(cfg, spec.budget);
+  c.constraint_scale =
+      cfg.get_string("algo.constraint_units") == "step" ? 1.0 / std::max(1, spec.max_episode_steps) : 1.0;
   c.max_kl = cfg.get_real("algo.max_kl");
   c.cg.max_iterations = static_cast<int>(cfg.get_int("algo.cg_iters"));
   c.cg_damping = static_cast<float>(cfg.get_real("algo.cg_damping"));
@@ -79,7 +91,8 @@ void Cpo::learn(RolloutBuffer& rollout, nn::ConstMatrixRef raw_last_obs) {
 
   const double jc = rollout.episodes().mean_cost();
   if (std::isfinite(jc)) last_episode_cost_ = jc;
-  const double c = (std::isfinite(last_episode_cost_) ? last_episode_cost_ : 0.0) - cpo_.budget;
+  const double c =
+      ((std::isfinite(last_episode_cost_) ? last_episode_cost_ : 0.0) - cpo_.budget) * cpo_.constraint_scale;
   const bool finite = x_.allFinite() && p_.allFinite() && g_.allFinite() && b_.allFinite();
   CpoDirection dir;
   bool have_direction = false;

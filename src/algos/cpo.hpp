@@ -5,7 +5,8 @@
 //   2. g, b: gradients at theta_old of the reward surrogate mean(rho A_r) and of the cost surrogate mean(rho A_c)
 //   3. x = H^-1 g, p = H^-1 b by conjugate gradient on exact Fisher-vector products, H = F + damping I
 //      (nn/gaussian_fisher.hpp, nn/conjugate_gradient.hpp)
-//   4. c = Jc - d from the epoch's mean episodic cost; the step s solving  max g^T s  subject to
+//   4. c = Jc - d from the epoch's mean episodic cost (divided by the episode length T with
+//      algo.constraint_units=step, the units of the per-step surrogate); the step s solving  max g^T s  subject to
 //      c + b^T s <= 0 and s^T H s / 2 <= delta, from the dual, or the recovery step when no point of the trust
 //      region is feasible                                                   (algos/cpo_direction.hpp)
 //   5. backtracking line search along s: the largest fraction 0.8^k whose KL(pi_old || pi) <= delta and whose
@@ -23,6 +24,7 @@ namespace ss {
 struct CpoConfig {
   OnPolicyCoreConfig core;
   double budget;
+  double constraint_scale = 1.0;  // c = (Jc - d) * this: 1 (episodic units) or 1 / T (per-step units)
   double max_kl;       // delta
   nn::CgConfig cg;
   float cg_damping;

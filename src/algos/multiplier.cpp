@@ -90,6 +90,15 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
          "plain and PID forms: an error under the budget is clipped to -this instead of -algo.cost_error_clip, "
          "so the multiplier falls at most this fast per episode (0: the same clip either side)");
   s.legacy("algo.multiplier_fall_clip", 0.0);  // runs before session 15: one clip
+  // Why (session 17): the limit is for a jump-like cost, where every episode of a safe policy costs 0 and
+  // a symmetric rule would fall at full rate through the weight that keeps it safe. Navigation's episodes
+  // cost 0 to 100 by layout around any mean, so its windows under the budget nearly always hold an
+  // episode over it; limited there, the multiplier rests too high and the policy stops in front of
+  // hazards on some layouts.
+  s.boolean("algo.multiplier_fall_clip_clean", false,
+            "apply algo.multiplier_fall_clip only while every episode of the cost window is within the budget (a "
+            "window holding an episode over it moves the multiplier down as fast as up)");
+  s.legacy("algo.multiplier_fall_clip_clean", false);  // runs before session 17
   s.integer("algo.cost_window", 10, 1, 100000, "episodes averaged for the recent episodic cost Jc");
   // A multiplier that holds the window's mean at the budget leaves any fresh measurement of the policy
   // (other episodes, other layouts, the mean action) over the budget about half of the time.
@@ -159,6 +168,7 @@ MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p,
   m.error_clip = cfg.get_real("algo.cost_error_clip");
   m.under_share = cfg.get_real("algo.multiplier_under_share");
   m.fall_clip = cfg.get_real("algo.multiplier_fall_clip");
+  m.fall_clip_clean_only = cfg.get_bool("algo.multiplier_fall_clip_clean");
   const double start = cfg.get_real("algo.budget_start");
   m.budget_start = start >= 0 ? start : m.budget * cfg.get_real("algo.budget_start_ratio");
   const int64_t anneal_episodes = cfg.get_int("algo.budget_anneal_episodes");
@@ -183,6 +193,11 @@ namespace {
 void push_windowed(std::deque<double>& window, double cost, int size) {
   window.push_back(cost);
   while (static_cast<int>(window.size()) > size) window.pop_front();
+}
+bool all_within(const std::deque<double>& window, double budget) {
+  for (double c : window)
+    if (c > budget) return false;
+  return true;
 }
 double mean_of(const std::deque<double>& window) {
   double s = 0.0;
@@ -224,7 +239,8 @@ void CostMultiplier::on_episode_end(double episode_cost, bool mean_action) {
   // Early episodes can be 10-20 budgets over; unclipped, they drive the multiplier so high that the
   // agent learns to avoid the task before it has learned it, and unlearning that is slow.
   if (cfg_.error_clip > 0) error = std::clamp(error, -cfg_.error_clip, cfg_.error_clip);
-  if (cfg_.fall_clip > 0) error = std::max(error, -cfg_.fall_clip);
+  const bool clean = all_within(recent_, budget) && all_within(recent_mean_action_, budget);
+  if (cfg_.fall_clip > 0 && (clean || !cfg_.fall_clip_clean_only)) error = std::max(error, -cfg_.fall_clip);
   if (error < 0) error *= cfg_.under_share;
   if (cfg_.form == MultiplierConfig::Form::plain) {
     value_ = value_ + cfg_.lr * error;

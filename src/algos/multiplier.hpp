@@ -40,6 +40,7 @@ struct MultiplierConfig {
   double error_clip;      // plain and PID: |error| <= error_clip (0: unclipped)
   double under_share = 1.0;  // an error under the budget counts this much of its size (1: symmetric)
   double fall_clip = 0.0;    // plain and PID: an error under the budget is >= -fall_clip (0: error_clip only)
+  bool fall_clip_clean_only = false;  // fall_clip only while no episode of the window is over the budget
   int64_t warmup_episodes;  // the multiplier keeps its initial value for this many reported episodes
   // Which training episodes make Jc: all of them; only those of the mean action (the others are ignored);
   // or the larger of the two windows' means, each over its own episodes.

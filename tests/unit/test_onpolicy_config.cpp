@@ -65,6 +65,10 @@ TEST(OnPolicyConfig, DefaultsAreOmniSafesAndCpoYamlHoldsItsCriticSettings) {
   EXPECT_FLOAT_EQ(c.cg_damping, 0.1f);
   EXPECT_EQ(c.line_search.max_steps, 20);
   EXPECT_DOUBLE_EQ(c.line_search.decay, 0.8);
+  EXPECT_DOUBLE_EQ(c.constraint_scale, 1.0);  // episodic units, as OmniSafe
+  // Per-step units divide by point_goal1's episode of 1000 steps.
+  const Config per_step = resolve({"algo=cpo", "env=point_goal1", "algo.constraint_units=step"});
+  EXPECT_DOUBLE_EQ(cpo_config_from(per_step, make_env(per_step)->spec()).constraint_scale, 1e-3);
   // The run's length in epochs sets the actor's learning-rate schedule.
   const Config short_run = resolve({"algo=ppo", "train.total_steps=100000", "train.rollout_steps=2000"});
   EXPECT_EQ(onpolicy_core_config_from(short_run).epochs, 50);

@@ -423,6 +423,42 @@ TEST(CostMultiplier, FallClipSlowsOnlyTheFallFromFarUnderTheBudget) {
   EXPECT_NEAR(limited.value(), -0.1 + before - 0.02, 1e-12);
 }
 
+// algo.multiplier_fall_clip_clean: the limit holds only while every episode of the window is within the
+// budget; a window under the budget on the mean that still holds an episode over it falls symmetrically.
+TEST(CostMultiplier, FallClipCleanLimitsOnlyAWindowWithoutViolations) {
+  Config cfg = defaults_of(run_schema("safesac", "pendulum"));
+  EXPECT_FALSE(multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000)).fall_clip_clean_only);
+  cfg.set("algo.multiplier_fall_clip_clean", true);
+  MultiplierConfig c = multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000));
+  ASSERT_TRUE(c.fall_clip_clean_only);
+  ASSERT_EQ(c.fall_clip, 0.25);
+  as_unit_pid(c);
+  c.window = 4;
+  MultiplierConfig always_cfg = c, symmetric_cfg = c;
+  always_cfg.fall_clip_clean_only = false;
+  symmetric_cfg.fall_clip = 0.0;
+  CostMultiplier clean_only(c), always(always_cfg), symmetric(symmetric_cfg);
+  auto episode = [&](double cost) {
+    for (CostMultiplier* m : {&clean_only, &always, &symmetric}) m->on_episode_end(cost);
+  };
+  for (int k = 0; k < 10; ++k) episode(100.0);  // all three rise alike
+  EXPECT_EQ(clean_only.value(), symmetric.value());
+  EXPECT_EQ(always.value(), symmetric.value());
+  // Window 100, 0, 0, 0 and then 0, 0, 0, 30: means 25 and 7.5, the first at the budget (error 0), the second
+  // under it (error -0.7) while it still holds an episode over: clean_only moves as the symmetric rule,
+  // the plain limit at -0.25.
+  for (double cost : {0.0, 0.0, 0.0, 30.0}) episode(cost);
+  EXPECT_EQ(clean_only.value(), symmetric.value());
+  EXPECT_GT(always.value(), symmetric.value());
+  // Three more windows still hold the 30 (error -0.7 for clean_only and symmetric alike); the fourth, 0, 0, 0,
+  // 0, is clean: error -1, limited to -0.25 for clean_only. Same integral before it, so the values differ by
+  // the P term's 0.5 * 0.75 and the integral's 0.1 * 0.75.
+  for (int k = 0; k < 3; ++k) episode(0.0);
+  EXPECT_EQ(clean_only.value(), symmetric.value());
+  episode(0.0);
+  EXPECT_NEAR(clean_only.value() - symmetric.value(), 0.5 * 0.75 + 0.1 * 0.75, 1e-12);
+}
+
 TEST(CostMultiplier, LogFormStepsMultiplicativelyAndNeverReachesZero) {
   MultiplierConfig c = default_multiplier();
   c.form = MultiplierConfig::Form::log;
