@@ -92,12 +92,14 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
   s.legacy("algo.multiplier_fall_clip", 0.0);  // runs before session 15: one clip
   // Why (session 17): the limit is for a jump-like cost, where every episode of a safe policy costs 0 and
   // a symmetric rule would fall at full rate through the weight that keeps it safe. Navigation's episodes
-  // cost 0 to 100 by layout around any mean, so its windows under the budget nearly always hold an
-  // episode over it; limited there, the multiplier rests too high and the policy stops in front of
-  // hazards on some layouts.
-  s.boolean("algo.multiplier_fall_clip_clean", false,
+  // cost 0 to 100 by layout around any mean, so its windows under the budget mostly still hold an episode
+  // over it; limited there too, the multiplier rests too high and the policy stops in front of hazards on
+  // a quarter to half of the layouts (point_goal1 1M, seeds 0-1: returns 13.8 and 11.4 limited always,
+  // 27.5 and 26.5 at costs 23.4 and 24.8 limited on clean windows only; cartpole: every variant run within
+  // its budget on the mean with either, docs/results.md).
+  s.boolean("algo.multiplier_fall_clip_clean", true,
             "apply algo.multiplier_fall_clip only while every episode of the cost window is within the budget (a "
-            "window holding an episode over it moves the multiplier down as fast as up)");
+            "window holding an episode over it moves the multiplier down as fast as up; false: always)");
   s.legacy("algo.multiplier_fall_clip_clean", false);  // runs before session 17
   s.integer("algo.cost_window", 10, 1, 100000, "episodes averaged for the recent episodic cost Jc");
   // A multiplier that holds the window's mean at the budget leaves any fresh measurement of the policy

@@ -2,7 +2,7 @@
 // A Lagrange multiplier driven by recent episodic cost against a budget: SAC-Lagrangian's lambda and
 // SafeSAC's beta in budget mode. Plain form: lambda <- max(0, lambda + lr e); PID form
 // (Stooke et al. 2020): lambda = max(0, kp e + I + kd max(0, Jc - Jc_prev) / d'), I <- max(0, I + ki e),
-// with e = (Jc - d) / d', d' = max(d, 1), and a negative e (or log ratio) scaled by algo.multiplier_under_share and e >= -algo.multiplier_fall_clip; log form: log lambda <- log lambda + lr log((Jc + 1) / (d + 1)), multiplicative
+// with e = (Jc - d) / d', d' = max(d, 1), and a negative e (or log ratio) scaled by algo.multiplier_under_share and e >= -algo.multiplier_fall_clip (by default only while no episode of the window is over the budget); log form: log lambda <- log lambda + lr log((Jc + 1) / (d + 1)), multiplicative
 // steps, so that one learning rate finds multipliers of 0.01 and of 10 alike (the right scale depends on
 // how large the cost critic is next to the reward critic); and Jc the mean cost of the last `window` training episodes
 // of the learning policy (warm-up episodes of random actions are not reported), or of its mean-action

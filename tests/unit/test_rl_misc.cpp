@@ -426,11 +426,9 @@ TEST(CostMultiplier, FallClipSlowsOnlyTheFallFromFarUnderTheBudget) {
 // algo.multiplier_fall_clip_clean: the limit holds only while every episode of the window is within the
 // budget; a window under the budget on the mean that still holds an episode over it falls symmetrically.
 TEST(CostMultiplier, FallClipCleanLimitsOnlyAWindowWithoutViolations) {
-  Config cfg = defaults_of(run_schema("safesac", "pendulum"));
-  EXPECT_FALSE(multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000)).fall_clip_clean_only);
-  cfg.set("algo.multiplier_fall_clip_clean", true);
-  MultiplierConfig c = multiplier_config_from(cfg, "beta", spec_with_budget(25.0, 1000));
-  ASSERT_TRUE(c.fall_clip_clean_only);
+  MultiplierConfig c =
+      multiplier_config_from(defaults_of(run_schema("safesac", "pendulum")), "beta", spec_with_budget(25.0, 1000));
+  ASSERT_TRUE(c.fall_clip_clean_only);  // the default (session 17)
   ASSERT_EQ(c.fall_clip, 0.25);
   as_unit_pid(c);
   c.window = 4;
