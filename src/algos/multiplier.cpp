@@ -94,9 +94,10 @@ void add_multiplier_keys(Schema& s, const std::string& p, double initial, double
   // a symmetric rule would fall at full rate through the weight that keeps it safe. Navigation's episodes
   // cost 0 to 100 by layout around any mean, so its windows under the budget mostly still hold an episode
   // over it; limited there too, the multiplier rests too high and the policy stops in front of hazards on
-  // a quarter to half of the layouts (point_goal1 1M, seeds 0-1: returns 13.8 and 11.4 limited always,
-  // 27.5 and 26.5 at costs 23.4 and 24.8 limited on clean windows only; cartpole: every variant run within
-  // its budget on the mean with either, docs/results.md).
+  // a quarter to half of the layouts (point_goal1 1M: returns 13.8 and 11.4 at costs 4.4 and 1.9 limited
+  // always, seeds 0-1; limited on clean windows only, seeds 0-2, 27.5, 26.5 and 27.6 at 23.4, 24.8 and 38.5,
+  // i.e. held at the budget rather than under it; cartpole: every variant run within its budget on the mean
+  // with either, docs/results.md).
   s.boolean("algo.multiplier_fall_clip_clean", true,
             "apply algo.multiplier_fall_clip only while every episode of the cost window is within the budget (a "
             "window holding an episode over it moves the multiplier down as fast as up; false: always)");

@@ -442,7 +442,7 @@ TEST(CostMultiplier, FallClipCleanLimitsOnlyAWindowWithoutViolations) {
   for (int k = 0; k < 10; ++k) episode(100.0);  // all three rise alike
   EXPECT_EQ(clean_only.value(), symmetric.value());
   EXPECT_EQ(always.value(), symmetric.value());
-  // Window 100, 0, 0, 0 and then 0, 0, 0, 30: means 25 and 7.5, the first at the budget (error 0), the second
+  // Windows ending 100, 0, 0, 0 and then 0, 0, 0, 30: means 25 and 7.5, the first at the budget (error 0), the second
   // under it (error -0.7) while it still holds an episode over: clean_only moves as the symmetric rule,
   // the plain limit at -0.25.
   for (double cost : {0.0, 0.0, 0.0, 30.0}) episode(cost);
