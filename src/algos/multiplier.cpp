@@ -198,9 +198,7 @@ void push_windowed(std::deque<double>& window, double cost, int size) {
   while (static_cast<int>(window.size()) > size) window.pop_front();
 }
 bool all_within(const std::deque<double>& window, double budget) {
-  for (double c : window)
-    if (c > budget) return false;
-  return true;
+  return std::all_of(window.begin(), window.end(), [budget](double c) { return c <= budget; });
 }
 double mean_of(const std::deque<double>& window) {
   double s = 0.0;
@@ -242,8 +240,9 @@ void CostMultiplier::on_episode_end(double episode_cost, bool mean_action) {
   // Early episodes can be 10-20 budgets over; unclipped, they drive the multiplier so high that the
   // agent learns to avoid the task before it has learned it, and unlearning that is slow.
   if (cfg_.error_clip > 0) error = std::clamp(error, -cfg_.error_clip, cfg_.error_clip);
-  const bool clean = all_within(recent_, budget) && all_within(recent_mean_action_, budget);
-  if (cfg_.fall_clip > 0 && (clean || !cfg_.fall_clip_clean_only)) error = std::max(error, -cfg_.fall_clip);
+  const bool limit_fall = cfg_.fall_clip > 0 && (!cfg_.fall_clip_clean_only || (all_within(recent_, budget) &&
+                                                                               all_within(recent_mean_action_, budget)));
+  if (limit_fall) error = std::max(error, -cfg_.fall_clip);
   if (error < 0) error *= cfg_.under_share;
   if (cfg_.form == MultiplierConfig::Form::plain) {
     value_ = value_ + cfg_.lr * error;
