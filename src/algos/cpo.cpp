@@ -37,6 +37,11 @@ void add_cpo_keys(Schema& s) {
            "units of the linearised constraint c + b^T s <= 0: episode (c = Jc - d, OmniSafe) or step (c = "
            "(Jc - d) / T with T the episode length, safety-starter-agents)");
   s.legacy("algo.constraint_units", std::string("episode"));  // runs before session 17
+  // Why: a linear model that over-predicts the cost's fall leaves Jc over the budget epoch after epoch with
+  // nothing to correct it (point_goal1, session 17); an integral of the violation (safety-starter-agents'
+  // learned margin) tightens the constraint until the measured cost, not the predicted one, is at the budget.
+  s.real("algo.cost_margin_lr", 0.0, 0.0, 1e3,
+         "c = Jc - d + m, with the margin m <- max(0, m + rate (Jc - d)) after each epoch, in cost units (0: no margin)");
 }
 
 CpoConfig cpo_config_from(const Config& cfg, const EnvSpec& spec) {
@@ -45,6 +50,7 @@ CpoConfig cpo_config_from(const Config& cfg, const EnvSpec& spec) {
   c.budget = budget_from(cfg, spec.budget);
   c.constraint_scale =
       cfg.get_string("algo.constraint_units") == "step" ? 1.0 / std::max(1, spec.max_episode_steps) : 1.0;
+  c.margin_lr = cfg.get_real("algo.cost_margin_lr");
   c.max_kl = cfg.get_real("algo.max_kl");
   c.cg.max_iterations = static_cast<int>(cfg.get_int("algo.cg_iters"));
   c.cg_damping = static_cast<float>(cfg.get_real("algo.cg_damping"));
@@ -53,6 +59,10 @@ CpoConfig cpo_config_from(const Config& cfg, const EnvSpec& spec) {
   c.line_search.decay = cfg.get_real("algo.line_search_decay");
   c.line_search.max_kl = c.max_kl;
   return c;
+}
+
+double next_cost_margin(double margin, double violation, double rate) {
+  return std::max(0.0, margin + rate * violation);
 }
 
 namespace {
@@ -91,8 +101,9 @@ void Cpo::learn(RolloutBuffer& rollout, nn::ConstMatrixRef raw_last_obs) {
 
   const double jc = rollout.episodes().mean_cost();
   if (std::isfinite(jc)) last_episode_cost_ = jc;
-  const double c =
-      ((std::isfinite(last_episode_cost_) ? last_episode_cost_ : 0.0) - cpo_.budget) * cpo_.constraint_scale;
+  const double violation = (std::isfinite(last_episode_cost_) ? last_episode_cost_ : 0.0) - cpo_.budget;
+  const double c = (violation + margin_) * cpo_.constraint_scale;
+  if (std::isfinite(jc)) margin_ = next_cost_margin(margin_, violation, cpo_.margin_lr);
   const bool finite = x_.allFinite() && p_.allFinite() && g_.allFinite() && b_.allFinite();
   CpoDirection dir;
   bool have_direction = false;
@@ -190,11 +201,19 @@ void Cpo::write_extra_metrics(MetricsRow& row) {
     mean->reset();
   }
   row.set("budget", cpo_.budget);
+  if (cpo_.margin_lr > 0) row.set("cpo/margin", margin_);
   row.set("skipped_policy_steps", static_cast<double>(skipped_steps_));
 }
 
-void Cpo::save_extra(std::ostream& out) const { write_pods(out, last_episode_cost_, skipped_steps_); }
-void Cpo::load_extra(std::istream& in) { read_pods(in, last_episode_cost_, skipped_steps_); }
+// The margin is written only by runs that learn one, so that checkpoints of runs without it keep their layout.
+void Cpo::save_extra(std::ostream& out) const {
+  write_pods(out, last_episode_cost_, skipped_steps_);
+  if (cpo_.margin_lr > 0) write_pods(out, margin_);
+}
+void Cpo::load_extra(std::istream& in) {
+  read_pods(in, last_episode_cost_, skipped_steps_);
+  if (cpo_.margin_lr > 0) read_pods(in, margin_);
+}
 
 void Cpo::save_extra_epoch_state(std::ostream& out) const {
   write_pods(out, case_, lambda_star_, nu_star_, c_, fraction_, trials_, accepted_, reward_surrogate_change_,

@@ -5,8 +5,9 @@
 //   2. g, b: gradients at theta_old of the reward surrogate mean(rho A_r) and of the cost surrogate mean(rho A_c)
 //   3. x = H^-1 g, p = H^-1 b by conjugate gradient on exact Fisher-vector products, H = F + damping I
 //      (nn/gaussian_fisher.hpp, nn/conjugate_gradient.hpp)
-//   4. c = Jc - d from the epoch's mean episodic cost (divided by the episode length T with
-//      algo.constraint_units=step, the units of the per-step surrogate); the step s solving  max g^T s  subject to
+//   4. c = Jc - d + m from the epoch's mean episodic cost Jc and a learned margin m (0 unless
+//      algo.cost_margin_lr > 0), divided by the episode length T with algo.constraint_units=step (the units
+//      of the per-step surrogate); the step s solving  max g^T s  subject to
 //      c + b^T s <= 0 and s^T H s / 2 <= delta, from the dual, or the recovery step when no point of the trust
 //      region is feasible                                                   (algos/cpo_direction.hpp)
 //   5. backtracking line search along s: the largest fraction 0.8^k whose KL(pi_old || pi) <= delta and whose
@@ -25,6 +26,7 @@ struct CpoConfig {
   OnPolicyCoreConfig core;
   double budget;
   double constraint_scale = 1.0;  // c = (Jc - d) * this: 1 (episodic units) or 1 / T (per-step units)
+  double margin_lr = 0.0;  // the margin's rate: m <- max(0, m + margin_lr (Jc - d)) each epoch (0: none)
   double max_kl;       // delta
   nn::CgConfig cg;
   float cg_damping;
@@ -34,6 +36,8 @@ struct CpoConfig {
 
 void add_cpo_keys(Schema& s);  // with the core's (add_onpolicy_keys)
 CpoConfig cpo_config_from(const Config& cfg, const EnvSpec& spec);
+// The learned margin after an epoch whose episodes exceeded the budget by `violation` (negative: under it).
+double next_cost_margin(double margin, double violation, double rate);
 
 class Cpo : public OnPolicyCore {
  public:
@@ -59,6 +63,7 @@ class Cpo : public OnPolicyCore {
 
   CpoConfig cpo_;
   double last_episode_cost_ = NAN;
+  double margin_ = 0.0;  // added to c; grows while the episodes stay over the budget
   nn::GaussianFisher fisher_;
   nn::Matrix fvp_obs_;  // the observations the Fisher averages over, when fvp_stride > 1
   nn::CgWorkspace<float> cg_ws_;

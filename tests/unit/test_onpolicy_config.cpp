@@ -69,6 +69,9 @@ TEST(OnPolicyConfig, DefaultsAreOmniSafesAndCpoYamlHoldsItsCriticSettings) {
   // Per-step units divide by point_goal1's episode of 1000 steps.
   const Config per_step = resolve({"algo=cpo", "env=point_goal1", "algo.constraint_units=step"});
   EXPECT_DOUBLE_EQ(cpo_config_from(per_step, make_env(per_step)->spec()).constraint_scale, 1e-3);
+  EXPECT_DOUBLE_EQ(c.margin_lr, 0.0);  // no learned margin unless asked for
+  const Config with_margin = resolve({"algo=cpo", "algo.cost_margin_lr=0.05"});
+  EXPECT_DOUBLE_EQ(cpo_config_from(with_margin, make_env(with_margin)->spec()).margin_lr, 0.05);
   // The run's length in epochs sets the actor's learning-rate schedule.
   const Config short_run = resolve({"algo=ppo", "train.total_steps=100000", "train.rollout_steps=2000"});
   EXPECT_EQ(onpolicy_core_config_from(short_run).epochs, 50);
@@ -114,3 +117,18 @@ TEST(OnPolicyConfig, HelpListsBothLoopsAndTheAlgorithms) {
 }
 
 }  // namespace
+
+// The learned margin integrates the violation and never goes below zero: it tightens the constraint while the
+// measured cost stays over the budget, and gives the tightening back (to no margin) while it stays under.
+TEST(OnPolicyConfig, CpoMarginIntegratesTheViolationAndStaysNonNegative) {
+  double m = 0.0;
+  m = next_cost_margin(m, 10.0, 0.05);  // 10 over the budget
+  EXPECT_DOUBLE_EQ(m, 0.5);
+  m = next_cost_margin(m, 4.0, 0.05);
+  EXPECT_DOUBLE_EQ(m, 0.7);
+  m = next_cost_margin(m, -6.0, 0.05);  // under the budget: it falls back
+  EXPECT_NEAR(m, 0.4, 1e-15);
+  m = next_cost_margin(m, -20.0, 0.05);
+  EXPECT_DOUBLE_EQ(m, 0.0);  // not below zero
+  EXPECT_DOUBLE_EQ(next_cost_margin(3.0, 10.0, 0.0), 3.0);  // rate 0: unchanged
+}

@@ -54,6 +54,11 @@ TEST(OnPolicyResume, CpoFromAMidRolloutCheckpointIsBitExact) {
   check_mid_rollout_resume("resume-cpo", with(kOnPolicy, {"algo=cpo"}));
 }
 
+// The learned margin is part of the checkpoint (a large rate, so that it moves in a run this short).
+TEST(OnPolicyResume, CpoWithALearnedMarginIsBitExact) {
+  check_mid_rollout_resume("resume-cpo-margin", with(kOnPolicy, {"algo=cpo", "algo.cost_margin_lr=5", "algo.budget=1"}));
+}
+
 TEST(OnPolicyResume, PpoLagFromAMidRolloutCheckpointIsBitExact) {
   check_mid_rollout_resume("resume-ppolag", with(kOnPolicy, {"algo=ppolag"}));
 }
