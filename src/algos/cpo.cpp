@@ -41,7 +41,8 @@ void add_cpo_keys(Schema& s) {
   // nothing to correct it (point_goal1, session 17); an integral of the violation (safety-starter-agents'
   // learned margin) tightens the constraint until the measured cost, not the predicted one, is at the budget.
   s.real("algo.cost_margin_lr", 0.0, 0.0, 1e3,
-         "c = Jc - d + m, with the margin m <- max(0, m + rate (Jc - d)) after each epoch, in cost units (0: no margin)");
+         "c = Jc - d + m, with the margin m <- max(0, m + rate clip(Jc - d, -d, d)) after each epoch, in cost units "
+         "(0: no margin)");
 }
 
 CpoConfig cpo_config_from(const Config& cfg, const EnvSpec& spec) {
@@ -61,8 +62,11 @@ CpoConfig cpo_config_from(const Config& cfg, const EnvSpec& spec) {
   return c;
 }
 
-double next_cost_margin(double margin, double violation, double rate) {
-  return std::max(0.0, margin + rate * violation);
+double next_cost_margin(double margin, double violation, double budget, double rate) {
+  // Why the clip: the first epochs of a run cost many budgets (cartpole: 27), and their full violation wound
+  // the margin up to 4 budgets, which then froze the policy for the rest of the run (session 18).
+  const double bound = std::max(budget, 1.0);
+  return std::max(0.0, margin + rate * std::clamp(violation, -bound, bound));
 }
 
 namespace {
@@ -103,7 +107,7 @@ void Cpo::learn(RolloutBuffer& rollout, nn::ConstMatrixRef raw_last_obs) {
   if (std::isfinite(jc)) last_episode_cost_ = jc;
   const double violation = (std::isfinite(last_episode_cost_) ? last_episode_cost_ : 0.0) - cpo_.budget;
   const double c = (violation + margin_) * cpo_.constraint_scale;
-  if (std::isfinite(jc)) margin_ = next_cost_margin(margin_, violation, cpo_.margin_lr);
+  if (std::isfinite(jc)) margin_ = next_cost_margin(margin_, violation, cpo_.budget, cpo_.margin_lr);
   const bool finite = x_.allFinite() && p_.allFinite() && g_.allFinite() && b_.allFinite();
   CpoDirection dir;
   bool have_direction = false;

@@ -26,7 +26,7 @@ struct CpoConfig {
   OnPolicyCoreConfig core;
   double budget;
   double constraint_scale = 1.0;  // c = (Jc - d) * this: 1 (episodic units) or 1 / T (per-step units)
-  double margin_lr = 0.0;  // the margin's rate: m <- max(0, m + margin_lr (Jc - d)) each epoch (0: none)
+  double margin_lr = 0.0;  // the margin's rate: m <- max(0, m + margin_lr clip(Jc - d, -d, d)) each epoch (0: none)
   double max_kl;       // delta
   nn::CgConfig cg;
   float cg_damping;
@@ -36,8 +36,9 @@ struct CpoConfig {
 
 void add_cpo_keys(Schema& s);  // with the core's (add_onpolicy_keys)
 CpoConfig cpo_config_from(const Config& cfg, const EnvSpec& spec);
-// The learned margin after an epoch whose episodes exceeded the budget by `violation` (negative: under it).
-double next_cost_margin(double margin, double violation, double rate);
+// The learned margin after an epoch whose episodes exceeded the budget by `violation` (negative: under it),
+// counted at most one budget either way.
+double next_cost_margin(double margin, double violation, double budget, double rate);
 
 class Cpo : public OnPolicyCore {
  public:

@@ -118,17 +118,23 @@ TEST(OnPolicyConfig, HelpListsBothLoopsAndTheAlgorithms) {
 
 }  // namespace
 
-// The learned margin integrates the violation and never goes below zero: it tightens the constraint while the
-// measured cost stays over the budget, and gives the tightening back (to no margin) while it stays under.
-TEST(OnPolicyConfig, CpoMarginIntegratesTheViolationAndStaysNonNegative) {
+// The learned margin integrates the violation, each epoch's counted at most one budget either way (the first
+// epochs' violations of many budgets do not wind it up), and never goes below zero.
+TEST(OnPolicyConfig, CpoMarginIntegratesTheClippedViolationAndStaysNonNegative) {
+  const double d = 25.0;
   double m = 0.0;
-  m = next_cost_margin(m, 10.0, 0.05);  // 10 over the budget
+  m = next_cost_margin(m, 10.0, d, 0.05);  // 10 over the budget
   EXPECT_DOUBLE_EQ(m, 0.5);
-  m = next_cost_margin(m, 4.0, 0.05);
+  m = next_cost_margin(m, 4.0, d, 0.05);
   EXPECT_DOUBLE_EQ(m, 0.7);
-  m = next_cost_margin(m, -6.0, 0.05);  // under the budget: it falls back
-  EXPECT_NEAR(m, 0.4, 1e-15);
-  m = next_cost_margin(m, -20.0, 0.05);
+  m = next_cost_margin(m, 600.0, d, 0.05);  // 24 budgets over: counts as one
+  EXPECT_DOUBLE_EQ(m, 0.7 + 0.05 * 25.0);
+  m = next_cost_margin(m, -6.0, d, 0.05);  // under the budget: it falls back
+  EXPECT_NEAR(m, 1.65, 1e-12);
+  m = next_cost_margin(m, -25.0, d, 0.05);
+  EXPECT_NEAR(m, 0.4, 1e-12);
+  m = next_cost_margin(m, -25.0, d, 0.05);
   EXPECT_DOUBLE_EQ(m, 0.0);  // not below zero
-  EXPECT_DOUBLE_EQ(next_cost_margin(3.0, 10.0, 0.0), 3.0);  // rate 0: unchanged
+  EXPECT_DOUBLE_EQ(next_cost_margin(3.0, 10.0, d, 0.0), 3.0);  // rate 0: unchanged
+  EXPECT_DOUBLE_EQ(next_cost_margin(0.0, 5.0, 0.0, 1.0), 1.0);  // a budget of 0 clips at one cost unit
 }
