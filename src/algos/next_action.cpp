@@ -2,8 +2,8 @@
 
 namespace ss {
 
-void add_safety_next_action_key(Schema& s) {
-  s.string("algo.safety_next_action", "sampled", {"sampled", "mean"},
+void add_safety_next_action_key(Schema& s, const std::string& default_value) {
+  s.string("algo.safety_next_action", default_value, {"sampled", "mean"},
            "next action a' of the safety (cost) critics' target: the policy's sample (shared with the reward critics) "
            "or its mean action");
   s.legacy("algo.safety_next_action", std::string("sampled"));  // runs before session 13

@@ -15,7 +15,7 @@ namespace ss {
 void add_saclag_keys(Schema& s) {
   add_sac_keys(s);
   s.real("algo.cost_gamma", 0.95, 0.0, 1.0, "discount of the cost critics");
-  add_safety_next_action_key(s);
+  add_safety_next_action_key(s, "sampled");
   add_scale_free_keys(s);
   add_safety_hinge_key(s);
   add_multiplier_keys(s, "lambda", 0.0, 0.02);

@@ -38,7 +38,7 @@ void add_safesac_keys(Schema& s) {
   s.integer("algo.retrain_steps", 2000, 1, 1e9, "gradient steps of each retrain from scratch");
   s.real("algo.kappa", 1.0, 0.0, 1e6, "exp_cost model: log P(safe) = -kappa * cost");
   s.real("algo.safety_discount", 0.95, 0.0, 1.0, "discount gamma_s of the safety critics");
-  add_safety_next_action_key(s);
+  add_safety_next_action_key(s, "mean");  // prices the rim where the mean action rests (results, sessions 18-19)
   s.real("algo.safety_tau", 0.005, 0.0, 1.0, "Polyak rate of the target safety critics");
   s.real("algo.p_min", 1e-3, 1e-12, 1.0, "P(safe) is clipped to [p_min, 1] before the log");
   s.string("algo.beta_mode", "budget", {"fixed", "tied", "budget"},

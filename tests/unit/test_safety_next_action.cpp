@@ -1,5 +1,6 @@
 // algo.safety_next_action: SafeSAC's safety critics and SAC-Lag's cost critics bootstrap from the
-// policy's mean action at x' (mean) instead of the reward critics' sample (sampled, the default).
+// policy's mean action at x' (mean, SafeSAC's default) instead of the reward critics' sample (sampled,
+// SAC-Lag's default).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -75,9 +76,11 @@ TEST(SafetyNextAction, SacLagsCostCriticsTooWithTheSameKey) {
   EXPECT_GT(mean, -1.0);
 }
 
-TEST(SafetyNextAction, SampledIsTheDefault) {
-  EXPECT_EQ(safety_critic_mean("", 60), safety_critic_mean("sampled", 60));
-  EXPECT_NE(safety_critic_mean("", 60), safety_critic_mean("mean", 60));
+TEST(SafetyNextAction, SafeSacDefaultsToTheMeanAndSacLagToTheSample) {
+  EXPECT_EQ(safety_critic_mean("", 60), safety_critic_mean("mean", 60));
+  EXPECT_NE(safety_critic_mean("", 60), safety_critic_mean("sampled", 60));
+  EXPECT_EQ(safety_critic_mean("", 60, "saclag"), safety_critic_mean("sampled", 60, "saclag"));
+  EXPECT_NE(safety_critic_mean("", 60, "saclag"), safety_critic_mean("mean", 60, "saclag"));
 }
 
 }  // namespace
