@@ -58,7 +58,7 @@ class SafeSac final : public Sac {
  private:
   void update_classifier(const ReplayBuffer& replay);
   // ys = log clip(P(S | x, a), p_min, 1) + gamma_s (1 - terminated) min_j Qs_targ_j(x', a'), a' the
-  // reward critics' sample or (algo.safety_next_action=mean) the policy's mean action at x'.
+  // policy's mean action at x' (algo.safety_next_action=mean, the default) or the reward critics' sample.
   void update_safety_critics(const ReplayBuffer& replay);
   // Adds -beta * s * d min_j Qs_j(x, a) / da to the actor's gradient (s: the pull ratio, or 1); with
   // algo.safety_hinge only for the actions whose min Qs is below hinge_threshold() (the gradient of
