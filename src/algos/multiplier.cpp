@@ -155,7 +155,8 @@ MultiplierConfig multiplier_config_from(const Config& cfg, const std::string& p,
     const int64_t every = cfg.get_int("train.mean_action_every");
     if (every <= 0)
       throw ConfigError("algo.multiplier_episodes=" + episodes + ": needs train.mean_action_every > 0 (no episode "
-                        "of the mean action would ever reach the multiplier)");
+                        "of the mean action would ever reach the multiplier; algo.multiplier_episodes=all reads the "
+                        "sampled episodes)");
     // mean_action: the multiplier sees one episode in `every`.
     if (m.episodes == MultiplierConfig::Episodes::mean_action) run_episodes /= static_cast<double>(every);
   }

@@ -11,9 +11,10 @@ namespace ss {
 
 void add_trainer_keys(Schema& s) {
   s.integer("train.mean_action_every", 0, 0, 1000000,
-            "every Nth training episode acts with the policy's mean action instead of samples (its transitions "
-            "are stored like the others), so that a multiplier can learn from the cost of the policy every "
-            "evaluation measures (algo.multiplier_episodes=mean_action); 0: none. One environment only")
+            "every Nth training episode of each environment acts with the policy's mean action instead of samples "
+            "(its transitions are stored like the others; with several environments they take turns, 1/N of them "
+            "at a time), so that a multiplier can learn from the cost of the policy every evaluation measures "
+            "(algo.multiplier_episodes=mean_action); 0: none")
       .legacy("train.mean_action_every", int64_t{0});  // runs before session 7 sampled every episode
   s.integer("train.warmup_steps", 1000, 0, 1e12, "uniform random actions for this many env steps");
   s.integer("train.update_after", 1000, 1, 1e12, "gradient updates start after this many transitions");
@@ -36,18 +37,32 @@ TrainerConfig trainer_config_from(const Config& cfg) {
   t.steps_per_update = static_cast<int>(cfg.get_int("train.steps_per_update"));
   t.replay_size = cfg.get_int("train.replay_size");
   t.mean_action_every = static_cast<int>(cfg.get_int("train.mean_action_every"));
-  if (t.mean_action_every > 0 && t.num_envs > 1)
-    throw ConfigError("train.mean_action_every: needs train.num_envs=1 (the action mode is per episode)");
   return t;
 }
 
 namespace {
-// Whether the running episode (or, with `ended`, the one count_step has just counted) takes the mean
-// action: every mean_action_every-th, by the episodes completed so far (one environment).
-bool mean_action_episode(const TrainerConfig& cfg, const TrainerState& st, bool ended = false) {
+// Whether episode k of environment i acts with the mean action: every mean_action_every-th episode of each
+// environment, the environments staggered by their index so that with several of them a fixed share acts
+// with the mean at any time (with one environment: episodes k = N-1, 2N-1, ...).
+bool mean_action_episode(const TrainerConfig& cfg, int env, int64_t episode) {
   if (cfg.mean_action_every <= 0) return false;
-  const int64_t index = st.total_episodes - (ended ? 1 : 0);
-  return index % cfg.mean_action_every == cfg.mean_action_every - 1;
+  return (episode + env) % cfg.mean_action_every == cfg.mean_action_every - 1;
+}
+
+// The agent's actions for every environment, each in the mode of its running episode; `mean_action` is
+// scratch for the deterministic columns when the modes are mixed (several environments).
+void act_per_episode_mode(const TrainerConfig& cfg, const VecEnv& vec, Agent& agent, nn::Matrix& action,
+                          nn::Matrix& mean_action) {
+  int mean_envs = 0;
+  for (int i = 0; i < cfg.num_envs; ++i) mean_envs += mean_action_episode(cfg, i, vec.episode_index(i)) ? 1 : 0;
+  if (mean_envs == 0 || mean_envs == cfg.num_envs) {
+    agent.act(vec.obs(), action, /*deterministic=*/mean_envs > 0);
+    return;
+  }
+  agent.act(vec.obs(), action, /*deterministic=*/false);
+  agent.act(vec.obs(), mean_action, /*deterministic=*/true);
+  for (int i = 0; i < cfg.num_envs; ++i)
+    if (mean_action_episode(cfg, i, vec.episode_index(i))) action.col(i) = mean_action.col(i);
 }
 }  // namespace
 
@@ -57,7 +72,7 @@ TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& a
   VecEnv& vec = session.envs();
   const EnvSpec& spec = session.spec();
   ReplayBuffer replay(spec.obs_dim, spec.act_dim, cfg.replay_size);
-  nn::Matrix action(spec.act_dim, cfg.num_envs);
+  nn::Matrix action(spec.act_dim, cfg.num_envs), mean_action(spec.act_dim, cfg.num_envs);
   std::vector<EpisodeEnd> ended;
   TrainerState& st = session.state();
   st.warmup_rng = Rng(derive_seed(cfg.seed, kWarmupStream));
@@ -68,15 +83,16 @@ TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& a
       for (Eigen::Index k = 0; k < action.size(); ++k)
         action.data()[k] = static_cast<float>(st.warmup_rng.uniform(-1.0, 1.0));
     } else {
-      agent.act(vec.obs(), action, /*deterministic=*/mean_action_episode(cfg, st));
+      act_per_episode_mode(cfg, vec, agent, action, mean_action);
     }
     ended.clear();
     const double step_cost = vec.step(action, &replay, ended);
     session.count_step(step_cost, ended, [&](const EpisodeEnd& e) {
       // Episodes begun under random warm-up actions say nothing about the policy's cost.
       const int64_t episode_start = st.steps - static_cast<int64_t>(e.length) * cfg.num_envs;
-      if (episode_start >= cfg.warmup_steps)
-        agent.on_episode_end(e.episode_return, e.episode_cost, mean_action_episode(cfg, st, /*ended=*/true));
+      // The environment has begun its next episode: the one that ended is the one before.
+      const bool mean_action = mean_action_episode(cfg, e.env, vec.episode_index(e.env) - 1);
+      if (episode_start >= cfg.warmup_steps) agent.on_episode_end(e.episode_return, e.episode_cost, mean_action);
     });
 
     const bool update_step = cfg.steps_per_update <= 1 || (st.steps / cfg.num_envs) % cfg.steps_per_update == 0;

@@ -43,6 +43,8 @@ class VecEnv {
   const nn::Matrix& reached_obs() const { return next_obs_; }
 
   int64_t episodes_started() const { return next_episode_id_; }
+  // k of the episode environment i is running (episode k of environment i: the seeding above).
+  int64_t episode_index(int i) const { return episode_count_[i] - 1; }
   int64_t nonfinite_events() const { return nonfinite_events_; }
 
   // Everything above plus each environment's mid-episode state (Env::save_state), for checkpoints.
