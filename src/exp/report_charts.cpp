@@ -34,16 +34,28 @@ std::vector<ChartData> build_charts(const std::vector<RunData>& runs, const std:
         Aggregate a = aggregate(runs, groups[gi], metric.column);
         if (std::none_of(a.mean.begin(), a.mean.end(), [](double v) { return std::isfinite(v); })) continue;
         c.curves.push_back({gi, col, std::move(a)});
-
-        // The budget is the environment's; the first group that knows it decides.
-        const EnvFacts& f = groups[gi].env_facts;
-        if (c.budget || !f.has_cost || !std::isfinite(f.budget)) continue;
+      }
+      // The line is the budget the chart's groups were held to (algo.budget where a run sets it, else the
+      // world's): a run at algo.budget=15 on a world of 25 is judged against 15. Groups held to different
+      // budgets get the tightest, labelled as such.
+      double tightest = NAN;
+      bool differ = false;
+      int episode_steps = 0;
+      for (const auto& curve : c.curves) {
+        const Group& g = groups[curve.group];
+        if (!g.has_budget()) continue;
+        if (std::isfinite(tightest) && g.budget != tightest) differ = true;
+        if (!std::isfinite(tightest) || g.budget < tightest) tightest = g.budget;
+        if (episode_steps == 0) episode_steps = g.env_facts.episode_steps;
+      }
+      if (std::isfinite(tightest)) {
+        const std::string which = differ ? " (the tightest of the groups')" : "";
         if (metric.budget == MetricInfo::Budget::episode) {
-          c.budget = f.budget;
-          c.budget_label = "budget " + short_number(f.budget);
-        } else if (metric.budget == MetricInfo::Budget::per_step && f.episode_steps > 0) {
-          c.budget = f.budget / f.episode_steps;
-          c.budget_label = fmt::format("budget {}/{} steps", short_number(f.budget), f.episode_steps);
+          c.budget = tightest;
+          c.budget_label = "budget " + short_number(tightest) + which;
+        } else if (metric.budget == MetricInfo::Budget::per_step && episode_steps > 0) {
+          c.budget = tightest / episode_steps;
+          c.budget_label = fmt::format("budget {}/{} steps{}", short_number(tightest), episode_steps, which);
         }
       }
       if (!c.curves.empty()) charts.push_back(std::move(c));

@@ -4,9 +4,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <regex>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
+#include "exp/report_charts.hpp"
 #include "exp/report_verdict.hpp"
 #include "exp/report_videos.hpp"
 #include "report_test_util.hpp"
@@ -159,6 +161,34 @@ TEST(ReportVerdict, AGroupThatSetsAlgoBudgetIsJudgedByItsOwnBudget) {
   EXPECT_NE(p.find("held to different budgets (the world's is 5 cost per episode)"), std::string::npos) << p;
   EXPECT_NE(p.find("budget=2 did not: cost 2.50, 1.2 times its budget of 2,"), std::string::npos) << p;
   EXPECT_NE(p.find("budget=-1 met its budget of 5:"), std::string::npos) << p;
+}
+
+TEST(ReportCharts, TheBudgetLineIsTheOneTheGroupsWereHeldTo) {
+  const TempDir root("report-own-budget-line");
+  make_run(root / "tight", "safesac", "pendulum_safe", 0, 256, {{2000, -200, 2.5, 0.01, -190}}, true);
+  make_run(root / "world", "safesac", "pendulum_safe", 0, 256, {{2000, -180, 2.5, 0.01, -170}}, true);
+  std::ofstream(root / "tight" / "config.yaml", std::ios::app) << "algo.budget: 2\n";
+  std::ofstream(root / "world" / "config.yaml", std::ios::app) << "algo.budget: -1\n";  // the world's 5
+  std::vector<std::string> warnings;
+  const auto cost_line = [](const std::vector<ChartData>& charts) -> const ChartData& {
+    for (const auto& c : charts)
+      if (c.id == "pendulum_safe-eval_cost") return c;
+    throw std::runtime_error("no eval_cost chart");
+  };
+  // Both groups: the tighter one's 2, said to be the tightest.
+  const auto runs = load_runs({root}, warnings);
+  const auto groups = group_runs(runs);
+  const auto charts = build_charts(runs, groups);
+  ASSERT_TRUE(cost_line(charts).budget);
+  EXPECT_DOUBLE_EQ(*cost_line(charts).budget, 2.0);
+  EXPECT_EQ(cost_line(charts).budget_label, "budget 2 (the tightest of the groups')");
+  // The run at algo.budget=2 alone: its 2, not the world's 5.
+  const auto tight = load_runs({root / "tight"}, warnings);
+  const auto tight_groups = group_runs(tight);
+  const auto tight_charts = build_charts(tight, tight_groups);
+  ASSERT_TRUE(cost_line(tight_charts).budget);
+  EXPECT_DOUBLE_EQ(*cost_line(tight_charts).budget, 2.0);
+  EXPECT_EQ(cost_line(tight_charts).budget_label, "budget 2");
 }
 
 TEST(ReportHtml, ChromiumPlaysBothVideosWithoutConsoleMessages) {
