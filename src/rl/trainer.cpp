@@ -91,8 +91,8 @@ TrainResult train(const TrainerConfig& cfg, const EnvFactory& make_env, Agent& a
       // Episodes begun under random warm-up actions say nothing about the policy's cost.
       const int64_t episode_start = st.steps - static_cast<int64_t>(e.length) * cfg.num_envs;
       // The environment has begun its next episode: the one that ended is the one before.
-      const bool mean_action = mean_action_episode(cfg, e.env, vec.episode_index(e.env) - 1);
-      if (episode_start >= cfg.warmup_steps) agent.on_episode_end(e.episode_return, e.episode_cost, mean_action);
+      const bool acted_with_mean = mean_action_episode(cfg, e.env, vec.episode_index(e.env) - 1);
+      if (episode_start >= cfg.warmup_steps) agent.on_episode_end(e.episode_return, e.episode_cost, acted_with_mean);
     });
 
     const bool update_step = cfg.steps_per_update <= 1 || (st.steps / cfg.num_envs) % cfg.steps_per_update == 0;
